@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.22)
+project(foos VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Warnings everywhere. No fused multiply-add contraction, so a physics run gives the same bits
+# whatever the CPU (the determinism golden hash depends on it).
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+
+find_package(box2d REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(CLI11 CONFIG QUIET)
+find_package(Threads REQUIRED)
+
+enable_testing()
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_subdirectory(sim2d)
+add_subdirectory(control)
+add_subdirectory(services)
+add_subdirectory(tests)

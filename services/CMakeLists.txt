@@ -1,0 +1,1 @@
+# The processes (DDS services) and the foos command line tool.

@@ -1,0 +1,19 @@
+# Strict YAML config reading, shared by every library that reads a config file.
+add_library(foos_config STATIC src/yaml_config.cpp)
+target_include_directories(foos_config PUBLIC include)
+target_link_libraries(foos_config PUBLIC yaml-cpp)
+
+# The simulator: a planar Box2D model of the field with the 2.5D figure model. No DDS.
+add_library(foos_sim2d STATIC
+  src/table_config.cpp
+  src/table_model.cpp
+  src/table_state.cpp
+  src/physics_world.cpp
+  src/step.cpp
+  src/batch.cpp
+  src/render.cpp
+)
+target_include_directories(foos_sim2d PUBLIC include)
+target_link_libraries(foos_sim2d PUBLIC foos_config box2d::box2d Threads::Threads
+                                        opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+target_include_directories(foos_sim2d SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,2 @@
+add_subdirectory(sim2d)
+add_subdirectory(control)

@@ -1,0 +1,8 @@
+add_executable(test_control
+  test_controller_config.cpp
+  test_pid.cpp
+  test_rod_command.cpp
+  test_rod_controller.cpp
+)
+target_link_libraries(test_control PRIVATE foos_control GTest::gtest_main)
+gtest_discover_tests(test_control)

@@ -1,0 +1,2 @@
+#include <gtest/gtest.h>
+#include "foos/sim2d/table_config.h"
