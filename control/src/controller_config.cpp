@@ -36,7 +36,9 @@ foos::config::NumberCheck at_most_motor(double motor_speed, const std::string& m
   };
 }
 
-bool finite_at_least(double v, double lo) { return std::isfinite(v) && v >= lo; }
+bool finite_at_least(double v, double lo) {
+  return std::isfinite(v) && v >= lo;
+}
 
 void demand_gains(const PidGains& g, const std::string& name) {
   demand(finite_at_least(g.kp, 0) && finite_at_least(g.ki, 0) && finite_at_least(g.kd, 0) &&
@@ -84,9 +86,9 @@ ControllerConfig load_controller_config(const Node& node) {
   c.rotary_pid = load_gains(rotary, defaults.rotary_pid);
   c.motor.angular_radps =
       rotary.number("motor_speed_radps", defaults.motor.angular_radps, positive());
-  c.limits.max_angular_speed_radps =
-      rotary.number("max_speed_radps", c.motor.angular_radps,
-                    all_of({positive(), at_most_motor(c.motor.angular_radps, "motor_speed_radps")}));
+  c.limits.max_angular_speed_radps = rotary.number(
+      "max_speed_radps", c.motor.angular_radps,
+      all_of({positive(), at_most_motor(c.motor.angular_radps, "motor_speed_radps")}));
   rotary.finish();
 
   node.finish();

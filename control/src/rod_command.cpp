@@ -42,7 +42,8 @@ std::optional<CommandResult> check_primitives(const std::string& field, const Ax
                            : "start times must not decrease (got " + format_number(s.start_s) +
                                  " after " + format_number(last_start_s) + ")");
     }
-    if (std::abs(s.u) > 1) return refuse(step + ".u", "must be in [-1, 1] (got " + format_number(s.u) + ")");
+    if (std::abs(s.u) > 1)
+      return refuse(step + ".u", "must be in [-1, 1] (got " + format_number(s.u) + ")");
     last_start_s = s.start_s;
   }
   if (p.end_s < last_start_s) {

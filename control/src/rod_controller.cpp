@@ -8,22 +8,30 @@ namespace foos::control {
 
 namespace {
 
+// Times this close count as equal, so that a schedule on the control tick's grid (arrival +
+// 20 ms) lands on the tick it names despite rounding in the sums.
+constexpr double kTimeTolerance_s = 1e-9;
+
 const ControllerConfig& validated(const ControllerConfig& config) {
   validate_controller_config(config);
   return config;
 }
 
-AxisOutput power(double u) { return {false, u}; }
+AxisOutput power(double u) {
+  return {false, u};
+}
 constexpr AxisOutput kHold{};
 
-AxisOutput discrete_output(double v) { return v == 0 ? kHold : power(v); }
+AxisOutput discrete_output(double v) {
+  return v == 0 ? kHold : power(v);
+}
 
 // Between primitives the last one's power continues; before the first and from end_s: hold.
 AxisOutput primitive_output(const AxisPrimitives& p, double t_s) {
-  if (t_s >= p.end_s) return kHold;
+  if (t_s + kTimeTolerance_s >= p.end_s) return kHold;
   const Primitive* active = nullptr;
   for (const Primitive& step : p.steps) {
-    if (step.start_s > t_s) break;
+    if (step.start_s > t_s + kTimeTolerance_s) break;
     active = &step;
   }
   return active ? power(active->u) : kHold;
@@ -61,8 +69,8 @@ CommandResult RodController::set_command(const RodCommand& command, double now_s
   arrival_s_ = now_s;
   in_force_s_ = config_.watchdog_s;
   if (command.mode == Mode::Primitives) {
-    in_force_s_ = std::max(
-        {in_force_s_, command.lateral_primitives.end_s, command.rotary_primitives.end_s});
+    in_force_s_ =
+        std::max({in_force_s_, command.lateral_primitives.end_s, command.rotary_primitives.end_s});
   }
   has_command_ = true;
   watchdog_tripped_ = false;
@@ -90,7 +98,7 @@ RodOutput RodController::update(const RodFeedback& fb) {
 
   const double since_arrival_s = fb.time_s - arrival_s_;
   if (has_command_ && !watchdog_tripped_ &&
-      (since_arrival_s > in_force_s_ || since_arrival_s < -config_.watchdog_s)) {
+      (since_arrival_s > in_force_s_ + kTimeTolerance_s || since_arrival_s < -config_.watchdog_s)) {
     watchdog_tripped_ = true;
     ++watchdog_trips_;
   }

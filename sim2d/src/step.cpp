@@ -169,12 +169,15 @@ void follow_pin(const TableModel& m, TableState& s, double dt, std::vector<Event
     release(s, m, events, t, 0);
 }
 
-// A figure tilted past the blocking band that touches the ball from above: a slow ball is
-// pinned, a fast one bounces off the foot.
+// A figure tilted past the blocking band whose foot touches the ball. The foot presses the
+// ball into the field along its contact normal: within the wedge's friction cone (2 atan(mu)
+// from straight down) a slow ball jams under it, pinned; otherwise, or when it comes in faster
+// than the capture speed, it bounces off with restitution.
 void capture_or_bounce(const TableModel& m, TableState& s, std::vector<Event>* events,
                        double t) {
   BallState& b = s.ball;
   const double touch = contact_distance(m);
+  const double cone_cos = std::cos(2 * std::atan(m.config.pin.jam_friction));
   for (int rod = 0; rod < kRods; ++rod) {
     if (!near_rod_x(m, rod, b.x_m, 0.005)) continue;
     const RodModel& rm = m.rods[rod];
@@ -188,30 +191,36 @@ void capture_or_bounce(const TableModel& m, TableState& s, std::vector<Event>* e
       const double dx = b.x_m - (rm.x_m + f.x_offset_m);
       const detail::FootContact fc = foot_contact(m, phi, dx);
       if (fc.distance_m > touch) continue;
-      const bool was_touching = s.touching_mask & (uint64_t{1} << fig);
+      // The field keeps the ball on the plane, so what counts is the horizontal approach: the
+      // ball's speed into the foot relative to the foot point's, omega * depth.
       const double foot_vx = rs.rotary.velocity * fc.depth_m;
-      const double v_rel = b.vx_mps - foot_vx;
-      const double side = fc.normal_x >= 0 ? 1.0 : -1.0;
-      const double approach = -v_rel * side * std::abs(fc.normal_x);
-      if (approach > m.config.pin.capture_speed_mps) {
-        const double vx_before = b.vx_mps;
-        b.vx_mps = foot_vx - m.config.ball.figure_restitution * v_rel;
-        if (std::abs(fc.normal_x) > 0.2) b.x_m += side * (touch - fc.distance_m) / std::abs(fc.normal_x);
-        react(m, s, fig, m.ball_mass_kg * (b.vx_mps - vx_before), 0);
-        s.touching_mask |= uint64_t{1} << fig;
-        if (!was_touching)
-          emit(events, {EventType::Touch, t, rod, f.index_on_rod, -1, std::hypot(b.vx_mps, b.vy_mps)});
+      const double rel_x = b.vx_mps - foot_vx;
+      const double approach = -rel_x * (fc.normal_x >= 0 ? 1.0 : -1.0);
+      const uint64_t bit = uint64_t{1} << fig;
+      const bool was_touching = s.touching_mask & bit;
+      s.touching_mask |= bit;
+      if (-fc.normal_z >= cone_cos && approach <= m.config.pin.capture_speed_mps) {
+        react(m, s, fig, -m.ball_mass_kg * b.vx_mps, 0);
+        b.pinned_by = fig;
+        b.pin_dy_m = dy;
+        b.vx_mps = 0;
+        b.vy_mps = rs.lateral.velocity;
+        rest_foot_on_ball(m, s, fig);
+        if (!was_touching) emit(events, {EventType::Touch, t, rod, f.index_on_rod, -1, 0.0});
+        emit(events, {EventType::Pinned, t, rod, f.index_on_rod, -1, 0.0});
         return;
       }
-      react(m, s, fig, -m.ball_mass_kg * b.vx_mps, 0);
-      b.pinned_by = fig;
-      b.pin_dy_m = dy;
-      b.vx_mps = 0;
-      b.vy_mps = rs.lateral.velocity;
-      rest_foot_on_ball(m, s, fig);
-      s.touching_mask |= uint64_t{1} << fig;
-      if (!was_touching) emit(events, {EventType::Touch, t, rod, f.index_on_rod, -1, 0.0});
-      emit(events, {EventType::Pinned, t, rod, f.index_on_rod, -1, 0.0});
+      if (approach > 0) {
+        const double vx_before = b.vx_mps;
+        b.vx_mps = foot_vx - m.config.ball.figure_restitution * rel_x;
+        react(m, s, fig, m.ball_mass_kg * (b.vx_mps - vx_before), 0);
+      }
+      if (std::abs(fc.normal_x) > 0.2)
+        b.x_m += std::copysign((touch - fc.distance_m) / std::abs(fc.normal_x), fc.normal_x);
+      else
+        rest_foot_on_ball(m, s, fig);
+      if (!was_touching)
+        emit(events, {EventType::Touch, t, rod, f.index_on_rod, -1, std::hypot(b.vx_mps, b.vy_mps)});
       return;
     }
   }
@@ -244,6 +253,7 @@ void box2d_step(const TableModel& m, TableState& s, const RodStart* start, doubl
                 std::vector<Event>* events, double t) {
   detail::PhysicsWorld& w = detail::physics_world_for(m);
   BallState& b = s.ball;
+  const double v0x = b.vx_mps, v0y = b.vy_mps;
   w.reset_ball(b.x_m, b.y_m, b.vx_mps, b.vy_mps);
   std::fill(w.active.begin(), w.active.end(), 0);
   for (int rod = 0; rod < kRods; ++rod) {
@@ -277,28 +287,30 @@ void box2d_step(const TableModel& m, TableState& s, const RodStart* start, doubl
   b.vx_mps = v.x / S;
   b.vy_mps = v.y / S;
 
+  // Box2D solves fast impacts in its time-of-impact pass, which keeps no impulses, so the
+  // impulse the figures gave is read off the ball's change of momentum instead.
   uint64_t touching = 0;
+  int figures_touching = 0;
   for (b2ContactEdge* e = w.ball->GetContactList(); e; e = e->next) {
     b2Contact* c = e->contact;
     if (!c->IsTouching() || !c->IsEnabled()) continue;
     const bool ball_is_a = c->GetFixtureA() == w.ball_fixture;
     const uintptr_t tag = (ball_is_a ? c->GetFixtureB() : c->GetFixtureA())->GetUserData().pointer;
     if (tag == 0) continue;  // a wall
-    const int fig = static_cast<int>(tag - 1);
-    const b2Manifold* man = c->GetManifold();
-    b2WorldManifold wm;
-    c->GetWorldManifold(&wm);
-    double jn = 0, jt = 0;
-    for (int i = 0; i < man->pointCount; ++i) jn += man->points[i].normalImpulse, jt += man->points[i].tangentImpulse;
-    // Box2D's normal points from A to B; the tangent is cross(normal, 1).
-    const double sgn = ball_is_a ? -1.0 : 1.0;
-    const double jx = sgn * (wm.normal.x * jn + wm.normal.y * jt) / S;
-    const double jy = sgn * (wm.normal.y * jn - wm.normal.x * jt) / S;
-    react(m, s, fig, jx, jy);
-    touching |= uint64_t{1} << fig;
-    if (!(s.touching_mask & (uint64_t{1} << fig)))
-      emit(events, {EventType::Touch, t, m.figures[fig].rod, m.figures[fig].index_on_rod, -1,
-                    std::hypot(b.vx_mps, b.vy_mps)});
+    touching |= uint64_t{1} << (tag - 1);
+    ++figures_touching;
+  }
+  if (touching) {
+    const double jx = m.ball_mass_kg * (b.vx_mps - v0x) / figures_touching;
+    const double jy = m.ball_mass_kg * (b.vy_mps - v0y) / figures_touching;
+    for (int fig = 0; fig < m.figure_count(); ++fig) {
+      const uint64_t bit = uint64_t{1} << fig;
+      if (!(touching & bit)) continue;
+      react(m, s, fig, jx, jy);
+      if (!(s.touching_mask & bit))
+        emit(events, {EventType::Touch, t, m.figures[fig].rod, m.figures[fig].index_on_rod, -1,
+                      std::hypot(b.vx_mps, b.vy_mps)});
+    }
   }
   s.touching_mask = touching;
 }
@@ -382,7 +394,8 @@ bool ball_reachable(const TableModel& m, double x, double y) {
     const RodModel& rm = m.rods[rod];
     for (int fig = rm.first_figure; fig < rm.first_figure + rm.figure_count; ++fig) {
       const FigureModel& f = m.figures[fig];
-      if (std::abs(x - (rm.x_m + f.x_offset_m)) > m.reach_x_m) continue;
+      // Reachable means a figure can strike it; a toe that only grazes its top does not count.
+      if (std::abs(x - (rm.x_m + f.x_offset_m)) > m.block_reach_x_m) continue;
       const double reach_y = rm.travel_m + m.foot_half_width_m + m.ball_radius_m;
       if (std::abs(y - f.y_on_rod_m) <= reach_y) return true;
     }

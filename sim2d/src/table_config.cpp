@@ -62,8 +62,9 @@ TableConfig TableConfig::defaults() {
     r.figures = d.figures;
     r.spacing_m = d.spacing_m;
     r.travel_m = d.travel_m;
-    // More figures, more to turn: ~40 g per figure at ~40 mm from the axis, plus the rod.
-    r.rotary_inertia_kgm2 = 2.0e-5 + d.figures * 4.0e-5;
+    // More figures, more to turn: a ~35 g figure spread over ~0.1 m below and above the axis
+    // is ~8e-5 kg m^2, plus the rod's own.
+    r.rotary_inertia_kgm2 = 2.0e-5 + d.figures * 8.0e-5;
     r.lateral_mass_kg = 0.6 + d.figures * 0.05;
     c.rods.push_back(r);
   }
@@ -102,6 +103,7 @@ TableConfig parse_table_config(const Node& t) {
   fig.finish();
 
   const Node pin = t.child("pin");
+  c.pin.jam_friction = pin.number("jam_friction", c.pin.jam_friction, non_negative());
   c.pin.capture_speed_mps = pin.number("capture_speed_mps", c.pin.capture_speed_mps, non_negative());
   c.pin.max_drag_accel_mps2 =
       pin.number("max_drag_accel_mps2", c.pin.max_drag_accel_mps2, non_negative());

@@ -14,10 +14,10 @@
 namespace foos::control::testing {
 
 struct AxisPlantParams {
-  double max_speed = 3.5;     // per s at u = 1 (m/s or rad/s)
-  double max_accel = 100.0;   // per s²
-  double latency_s = 0.010;   // from command to the drive acting on it
-  double lag_s = 0.005;       // first-order lag on the power
+  double max_speed = 3.5;    // per s at u = 1 (m/s or rad/s)
+  double max_accel = 100.0;  // per s²
+  double latency_s = 0.010;  // from command to the drive acting on it
+  double lag_s = 0.005;      // first-order lag on the power
   double travel = std::numeric_limits<double>::infinity();  // ± bumper position
 };
 
@@ -25,7 +25,9 @@ class AxisPlant {
  public:
   explicit AxisPlant(const AxisPlantParams& p) : p_(p) {}
 
-  void command(const AxisOutput& out, double now_s) { queue_.push_back({now_s + p_.latency_s, out}); }
+  void command(const AxisOutput& out, double now_s) {
+    queue_.push_back({now_s + p_.latency_s, out});
+  }
 
   void step(double dt_s) {
     // Half a step of slack so that a command due "now" is not lost to rounding.
@@ -71,7 +73,9 @@ class AxisPlant {
 inline AxisPlantParams lateral_plant(double travel_m) {
   return {.max_speed = 3.5, .max_accel = 100.0, .travel = travel_m};
 }
-inline AxisPlantParams rotary_plant() { return {.max_speed = 80.0, .max_accel = 4000.0}; }
+inline AxisPlantParams rotary_plant() {
+  return {.max_speed = 80.0, .max_accel = 4000.0};
+}
 
 // The controller at 1 kHz on the plant at 10 kHz.
 class ClosedLoop {

@@ -24,8 +24,10 @@ struct RodLimits {
 struct ControllerConfig {
   // Tuned on the default plant (10 ms latency, 5 ms lag, acceleration-limited speed servo):
   // see tests/control/test_rod_controller.cpp for the settle times they give.
-  PidGains lateral_pid{.kp = 8.0, .ki = 0.0, .kd = 0.0, .integral_limit = 0.0};  // per m
-  PidGains rotary_pid{.kp = 0.35, .ki = 0.0, .kd = 0.0, .integral_limit = 0.0};  // per rad
+  // kd/kp = 5 ms on both axes. No integral: the drive is a speed servo, so the loop integrates
+  // already and P alone leaves no steady-state error on a free rod (set ki for friction).
+  PidGains lateral_pid{.kp = 8.0, .ki = 0.0, .kd = 0.04, .integral_limit = 0.2};     // per m
+  PidGains rotary_pid{.kp = 0.35, .ki = 0.0, .kd = 0.00175, .integral_limit = 0.2};  // per rad
   double watchdog_s = 0.1;  // hold when no command was accepted for this long
   MotorSpeeds motor;
   RodLimits limits;

@@ -44,7 +44,7 @@ class RodController {
 
   ControllerConfig config_;
   double max_lateral_u_;  // the speed limit as a power: max_lateral_speed_mps / motor speed
-  double max_rotary_u_;
+  double max_rotary_u_;   // likewise for max_angular_speed_radps
   Pid lateral_pid_, rotary_pid_;
 
   // command

@@ -50,7 +50,8 @@ std::string describe(const Event& event);
 void step(const TableModel& model, TableState& state, const MotorCommands& commands,
           std::vector<Event>* events = nullptr);
 
-// Whether the ball at rest at (x, y) could be touched by some figure (rods moved within travel).
+// Whether a ball at rest at (x, y) could be struck by some figure's foot in the blocking band,
+// with the rods moved anywhere within their travel.
 bool ball_reachable(const TableModel& model, double x_m, double y_m);
 
 }  // namespace foos::sim2d

@@ -55,10 +55,15 @@ struct FigureGeometry {
 
 // How a figure tilted onto the ball holds it.
 struct PinConfig {
-  // A ball that runs into a tilted foot faster than this bounces off instead of being held.
+  // Friction of ball on field and foot. A foot pressing the ball within 2 atan(mu) of straight
+  // down jams it (a wedge); a flatter contact pushes it out instead. 0.5: a 53 degree cone.
+  double jam_friction = 0.5;
+  // A ball that comes into a tilted foot faster than this (along the contact normal) bounces
+  // off instead of being held: the Star-Kick paper's "too fast".
   double capture_speed_mps = 1.0;
-  // The most lateral acceleration friction passes to a pinned ball; a faster rod slips.
-  double max_drag_accel_mps2 = 80.0;
+  // The most lateral acceleration friction passes to a pinned ball; a faster rod slips. Above
+  // the lateral motors' 100 m/s^2: a firmly pinned ball follows every move (pull shots).
+  double max_drag_accel_mps2 = 150.0;
   // The ball stays pinned while its centre is within foot_width/2 + this of the foot's centre.
   double lateral_margin_m = 0.006;
   // The foot lifting this far off the ball releases it.
