@@ -1,2 +1,5 @@
 add_subdirectory(sim2d)
 add_subdirectory(control)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/CMakeLists.txt) # TEMP
+  add_subdirectory(scenario)
+endif()

@@ -1,6 +1,7 @@
 #include "foos/config/yaml_config.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -146,6 +147,11 @@ double Node::to_number(const YAML::Node& value, const std::string& key) const {
   double v = 0;
   const char* b = s.data();
   const char* e = s.data() + s.size();
+  std::string lower;
+  for (char ch : s) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (lower == ".nan" || lower == ".inf" || lower == "-.inf" || lower == "+.inf" || lower == "nan" ||
+      lower == "inf" || lower == "-inf")
+    fail(key, "must be a finite number, got " + s);
   if (!s.empty() && *b == '+') ++b;
   auto [ptr, ec] = std::from_chars(b, e, v);
   if (ec != std::errc() || ptr != e || s.empty()) fail(key, "must be a number, got '" + s + "'");

@@ -2,6 +2,9 @@ add_executable(test_sim2d
   test_config.cpp
   test_physics.cpp
   test_render.cpp
+  test_determinism.cpp
+  test_frames.cpp
+  test_control_on_table.cpp
 )
-target_link_libraries(test_sim2d PRIVATE foos_sim2d GTest::gtest_main)
+target_link_libraries(test_sim2d PRIVATE foos_sim2d foos_control GTest::gtest_main)
 gtest_discover_tests(test_sim2d DISCOVERY_TIMEOUT 30)
