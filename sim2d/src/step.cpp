@@ -255,16 +255,19 @@ void box2d_step(const TableModel& m, TableState& s, const RodStart* start, doubl
   BallState& b = s.ball;
   const double v0x = b.vx_mps, v0y = b.vy_mps;
   w.reset_ball(b.x_m, b.y_m, b.vx_mps, b.vy_mps);
-  std::fill(w.active.begin(), w.active.end(), 0);
   for (int rod = 0; rod < kRods; ++rod) {
     const RodModel& rm = m.rods[rod];
-    if (std::abs(b.x_m - rm.x_m) > m.reach_x_m + 0.05) continue;
+    const bool near = std::abs(b.x_m - rm.x_m) <= m.reach_x_m + 0.05;
     const RodState& rs = s.rods[rod];
     for (int fig = rm.first_figure; fig < rm.first_figure + rm.figure_count; ++fig) {
       const FigureModel& f = m.figures[fig];
       const double phi = start[rod].angle_rad + f.angle_offset_rad;
-      if (!figure_blocks(m, phi)) continue;
-      w.active[fig] = 1;
+      w.active[fig] = near && figure_blocks(m, phi);
+      if (!w.active[fig]) {
+        // Asleep, a kinematic body costs the solver nothing (its contacts are disabled anyway).
+        if (w.figures[fig]->IsAwake()) w.figures[fig]->SetAwake(false);
+        continue;
+      }
       // The foot's section at the ball's centre height, where it cuts that plane; it moves
       // with the foot's material speed there, (h - r) * omega, not the cut point's.
       auto* box = static_cast<b2PolygonShape*>(w.figure_fixtures[fig]->GetShape());
@@ -356,6 +359,7 @@ void step(const TableModel& m, TableState& s, const MotorCommands& commands,
       }
       if (contact_possible(m, s, start, dt)) {
         box2d_step(m, s, start, dt, events, t);
+        ++s.contact_steps;
       } else {
         b.x_m += b.vx_mps * dt;
         b.y_m += b.vy_mps * dt;

@@ -50,6 +50,8 @@ struct TableState {
   double rest_time_s = 0;       // how long the ball has been at rest out of reach
   bool stuck_reported = false;
   uint64_t touching_mask = 0;   // figures in contact with the ball after the last step
+  // profiling: steps whose ball needed the Box2D world (a wall or blocking figure within reach)
+  uint64_t contact_steps = 0;
 };
 
 // A state with every rod centred, hanging down and holding, and no ball in play.
