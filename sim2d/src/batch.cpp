@@ -71,11 +71,14 @@ void TableBatch::step(int steps) {
   });
 }
 
-void TableBatch::for_each(const std::function<void(int)>& fn) { run(fn); }
+void TableBatch::for_each(const std::function<void(int)>& fn) {
+  run(fn);
+}
 
 size_t TableBatch::bytes_per_table() const {
   const TableModel& m = models_.front();
-  size_t heap = m.figures.capacity() * sizeof(FigureModel) + m.config.rods.capacity() * sizeof(RodConfig) +
+  size_t heap = m.figures.capacity() * sizeof(FigureModel) +
+                m.config.rods.capacity() * sizeof(RodConfig) +
                 m.config.figure_errors.capacity() * sizeof(FigureError);
   for (const RodConfig& r : m.config.rods) heap += r.id.capacity() + 1;
   size_t events = 0;

@@ -6,7 +6,9 @@ namespace {
 
 constexpr double S = kUnitsPerMetre;
 
-b2Vec2 v(double x_m, double y_m) { return b2Vec2(static_cast<float>(x_m * S), static_cast<float>(y_m * S)); }
+b2Vec2 v(double x_m, double y_m) {
+  return b2Vec2(static_cast<float>(x_m * S), static_cast<float>(y_m * S));
+}
 
 }  // namespace
 

@@ -21,12 +21,18 @@ MotorCommands hold_all() {
 
 const char* to_string(EventType type) {
   switch (type) {
-    case EventType::Touch: return "touch";
-    case EventType::Goal: return "goal";
-    case EventType::Pinned: return "pinned";
-    case EventType::Released: return "released";
-    case EventType::Stuck: return "stuck";
-    case EventType::Bumper: return "bumper";
+    case EventType::Touch:
+      return "touch";
+    case EventType::Goal:
+      return "goal";
+    case EventType::Pinned:
+      return "pinned";
+    case EventType::Released:
+      return "released";
+    case EventType::Stuck:
+      return "stuck";
+    case EventType::Bumper:
+      return "bumper";
   }
   return "?";
 }
@@ -78,7 +84,8 @@ double advance_axis(const AxisModel& am, AxisState& a, float code, double dt, do
   if (code == LatencyQueue::kHoldCode) {
     a.holding = true;
     a.drive = 0;
-    a.velocity = std::abs(a.velocity) <= dv_max ? 0.0 : a.velocity - std::copysign(dv_max, a.velocity);
+    a.velocity =
+        std::abs(a.velocity) <= dv_max ? 0.0 : a.velocity - std::copysign(dv_max, a.velocity);
   } else {
     a.holding = false;
     a.drive += (code - a.drive) * (dt / (am.lag_s + dt));  // implicit Euler: exact at lag 0
@@ -137,8 +144,7 @@ double rest_foot_on_ball(const TableModel& m, TableState& s, int figure) {
   return dist(phi + lift * hi);
 }
 
-void release(TableState& s, const TableModel& m, std::vector<Event>* events, double t,
-             double how) {
+void release(TableState& s, const TableModel& m, std::vector<Event>* events, double t, double how) {
   const int fig = s.ball.pinned_by;
   s.ball.pinned_by = -1;
   s.touching_mask &= ~(uint64_t{1} << fig);
@@ -173,8 +179,7 @@ void follow_pin(const TableModel& m, TableState& s, double dt, std::vector<Event
 // ball into the field along its contact normal: within the wedge's friction cone (2 atan(mu)
 // from straight down) a slow ball jams under it, pinned; otherwise, or when it comes in faster
 // than the capture speed, it bounces off with restitution.
-void capture_or_bounce(const TableModel& m, TableState& s, std::vector<Event>* events,
-                       double t) {
+void capture_or_bounce(const TableModel& m, TableState& s, std::vector<Event>* events, double t) {
   BallState& b = s.ball;
   const double touch = contact_distance(m);
   const double cone_cos = std::cos(2 * std::atan(m.config.pin.jam_friction));
@@ -220,7 +225,8 @@ void capture_or_bounce(const TableModel& m, TableState& s, std::vector<Event>* e
       else
         rest_foot_on_ball(m, s, fig);
       if (!was_touching)
-        emit(events, {EventType::Touch, t, rod, f.index_on_rod, -1, std::hypot(b.vx_mps, b.vy_mps)});
+        emit(events,
+             {EventType::Touch, t, rod, f.index_on_rod, -1, std::hypot(b.vx_mps, b.vy_mps)});
       return;
     }
   }
@@ -335,8 +341,10 @@ void step(const TableModel& m, TableState& s, const MotorCommands& commands,
     const int li = 2 * rod, ri = 2 * rod + 1;
     q.slots[li][q.head] = encode(commands[rod].lateral);
     q.slots[ri][q.head] = encode(commands[rod].rotary);
-    const float lat_cmd = q.slots[li][(q.head - rm.lateral.latency_steps + kMaxLatencySteps) % kMaxLatencySteps];
-    const float rot_cmd = q.slots[ri][(q.head - rm.rotary.latency_steps + kMaxLatencySteps) % kMaxLatencySteps];
+    const float lat_cmd =
+        q.slots[li][(q.head - rm.lateral.latency_steps + kMaxLatencySteps) % kMaxLatencySteps];
+    const float rot_cmd =
+        q.slots[ri][(q.head - rm.rotary.latency_steps + kMaxLatencySteps) % kMaxLatencySteps];
     const double impact =
         advance_axis(rm.lateral, rs.lateral, lat_cmd, dt, rm.travel_m, rm.bumper_restitution);
     if (impact > 0) emit(events, {EventType::Bumper, t, rod, -1, rm.side, impact});

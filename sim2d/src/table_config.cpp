@@ -88,7 +88,8 @@ TableConfig parse_table_config(const Node& t) {
       ball.number("rolling_deceleration_mps2", c.ball.rolling_deceleration_mps2, non_negative());
   c.ball.linear_damping_per_s =
       ball.number("linear_damping_per_s", c.ball.linear_damping_per_s, non_negative());
-  c.ball.wall_restitution = ball.number("wall_restitution", c.ball.wall_restitution, in_range(0, 1));
+  c.ball.wall_restitution =
+      ball.number("wall_restitution", c.ball.wall_restitution, in_range(0, 1));
   c.ball.figure_restitution =
       ball.number("figure_restitution", c.ball.figure_restitution, in_range(0, 1));
   c.ball.wall_friction = ball.number("wall_friction", c.ball.wall_friction, non_negative());
@@ -104,7 +105,8 @@ TableConfig parse_table_config(const Node& t) {
 
   const Node pin = t.child("pin");
   c.pin.jam_friction = pin.number("jam_friction", c.pin.jam_friction, non_negative());
-  c.pin.capture_speed_mps = pin.number("capture_speed_mps", c.pin.capture_speed_mps, non_negative());
+  c.pin.capture_speed_mps =
+      pin.number("capture_speed_mps", c.pin.capture_speed_mps, non_negative());
   c.pin.max_drag_accel_mps2 =
       pin.number("max_drag_accel_mps2", c.pin.max_drag_accel_mps2, non_negative());
   c.pin.lateral_margin_m = pin.number("lateral_margin_m", c.pin.lateral_margin_m, non_negative());
@@ -152,13 +154,14 @@ TableConfig parse_table_config(const Node& t) {
     r.finish();
   }
 
-
   const Node err = t.child("mechanical_errors");
   const Node range = err.child("random");
   c.random_errors.angle_offset_rad =
       range.number("angle_offset_rad", c.random_errors.angle_offset_rad, non_negative());
-  c.random_errors.x_offset_m = range.number("x_offset_m", c.random_errors.x_offset_m, non_negative());
-  c.random_errors.y_offset_m = range.number("y_offset_m", c.random_errors.y_offset_m, non_negative());
+  c.random_errors.x_offset_m =
+      range.number("x_offset_m", c.random_errors.x_offset_m, non_negative());
+  c.random_errors.y_offset_m =
+      range.number("y_offset_m", c.random_errors.y_offset_m, non_negative());
   range.finish();
   for (const Node& f : err.items("figures")) {
     FigureError fe;
@@ -198,14 +201,14 @@ void validate(const TableConfig& c, const std::string& where) {
     fail("field.goal_width_m", "must be wider than the ball (" + format_number(c.ball.diameter_m) +
                                    " m), got " + format_number(c.field.goal_width_m));
   if (c.field.goal_depth_m <= c.ball.diameter_m)
-    fail("field.goal_depth_m", "must be deeper than the ball (" +
-                                   format_number(c.ball.diameter_m) + " m), got " +
-                                   format_number(c.field.goal_depth_m));
+    fail("field.goal_depth_m", "must be deeper than the ball (" + format_number(c.ball.diameter_m) +
+                                   " m), got " + format_number(c.field.goal_depth_m));
   if (c.figure.foot_length_m >= c.figure.axis_height_m)
     fail("figure.foot_length_m", "must be < figure.axis_height_m (the toe would hit the field)");
   if (c.figure.axis_height_m - c.figure.foot_length_m >= c.ball.diameter_m)
-    fail("figure.foot_length_m", "too short: the toe never reaches the ball (axis_height_m - "
-                                 "foot_length_m must be < ball.diameter_m)");
+    fail("figure.foot_length_m",
+         "too short: the toe never reaches the ball (axis_height_m - "
+         "foot_length_m must be < ball.diameter_m)");
   if (c.figure.axis_height_m <= r) fail("figure.axis_height_m", "must be above the ball's centre");
   if (static_cast<int>(c.rods.size()) != kRods)
     fail("rods", "must have " + std::to_string(kRods) + " rods");
@@ -217,18 +220,21 @@ void validate(const TableConfig& c, const std::string& where) {
       fail(key + ".x_m", "the rod's figures must fit inside the field (|x_m| <= " +
                              format_number(c.field.length_m / 2 - c.figure.foot_length_m) +
                              "), got " + format_number(rc.x_m));
-    const double span = (rc.figures - 1) * rc.spacing_m / 2 + rc.travel_m + c.figure.foot_width_m / 2;
+    const double span =
+        (rc.figures - 1) * rc.spacing_m / 2 + rc.travel_m + c.figure.foot_width_m / 2;
     if (span > c.field.width_m / 2)
-      fail(key + ".travel_m", "the outer figure would leave the field (figures, spacing_m and "
-                              "travel_m reach " + format_number(span) + " m > half width " +
-                              format_number(c.field.width_m / 2) + ")");
+      fail(key + ".travel_m",
+           "the outer figure would leave the field (figures, spacing_m and "
+           "travel_m reach " +
+               format_number(span) + " m > half width " + format_number(c.field.width_m / 2) + ")");
     if (rc.figures > 1 && rc.spacing_m <= c.figure.foot_width_m)
       fail(key + ".spacing_m", "must be > figure.foot_width_m");
     for (const AxisConfig* a : {&rc.lateral, &rc.rotary}) {
       const std::string ak = key + (a == &rc.lateral ? ".lateral" : ".rotary");
       const double steps = a->latency_s / c.physics.step_s;
       if (steps > kMaxLatencySteps - 1)
-        fail(ak + ".latency_s", "at most " + format_number((kMaxLatencySteps - 1) * c.physics.step_s) +
+        fail(ak + ".latency_s", "at most " +
+                                    format_number((kMaxLatencySteps - 1) * c.physics.step_s) +
                                     " s at this physics step, got " + format_number(a->latency_s));
     }
   }

@@ -59,7 +59,8 @@ TableModel build_model(const TableConfig& config, uint64_t seed) {
     const double tx = m.foot_length_m * std::sin(phi);
     const double tz = m.axis_height_m - m.foot_length_m * std::cos(phi);
     const double dz = tz - m.ball_radius_m;
-    if (std::abs(dz) <= touch) m.reach_x_m = std::max(m.reach_x_m, tx + std::sqrt(touch * touch - dz * dz));
+    if (std::abs(dz) <= touch)
+      m.reach_x_m = std::max(m.reach_x_m, tx + std::sqrt(touch * touch - dz * dz));
   }
   m.step_s = config.physics.step_s;
 
@@ -98,10 +99,10 @@ TableModel build_model(const TableConfig& config, uint64_t seed) {
   }
 
   uint64_t h = 14695981039346656037ull;
-  for (double v : {m.half_length_m, m.half_width_m, m.goal_half_width_m, m.goal_depth_m,
-                   m.ball_radius_m, m.ball_mass_kg, m.foot_half_width_m, m.foot_half_thickness_m,
-                   config.ball.wall_restitution, config.ball.figure_restitution,
-                   config.ball.wall_friction, config.ball.figure_friction})
+  for (double v :
+       {m.half_length_m, m.half_width_m, m.goal_half_width_m, m.goal_depth_m, m.ball_radius_m,
+        m.ball_mass_kg, m.foot_half_width_m, m.foot_half_thickness_m, config.ball.wall_restitution,
+        config.ball.figure_restitution, config.ball.wall_friction, config.ball.figure_friction})
     hash_mix(h, v);
   for (const RodModel& r : m.rods) hash_mix(h, r.figure_count);
   m.geometry_hash = h;

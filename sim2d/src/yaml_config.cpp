@@ -149,8 +149,8 @@ double Node::to_number(const YAML::Node& value, const std::string& key) const {
   const char* e = s.data() + s.size();
   std::string lower;
   for (char ch : s) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (lower == ".nan" || lower == ".inf" || lower == "-.inf" || lower == "+.inf" || lower == "nan" ||
-      lower == "inf" || lower == "-inf")
+  if (lower == ".nan" || lower == ".inf" || lower == "-.inf" || lower == "+.inf" ||
+      lower == "nan" || lower == "inf" || lower == "-inf")
     fail(key, "must be a finite number, got " + s);
   if (!s.empty() && *b == '+') ++b;
   auto [ptr, ec] = std::from_chars(b, e, v);

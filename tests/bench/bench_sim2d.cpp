@@ -62,8 +62,8 @@ Row busy_game(double seconds) {
   }
   const double rate = steps / seconds_since(t0);
   char note[96];
-  std::snprintf(note, sizeof note, "%.0f%% of steps in Box2D, %d goals", 100.0 * s.contact_steps / steps,
-                s.score[0] + s.score[1]);
+  std::snprintf(note, sizeof note, "%.0f%% of steps in Box2D, %d goals",
+                100.0 * s.contact_steps / steps, s.score[0] + s.score[1]);
   return {"full table, busy game, 1 core", rate, note};
 }
 
@@ -141,8 +141,8 @@ int main(int argc, char** argv) {
   std::printf("%-40s %14s %12s  %s\n", "case", "steps/s", "x baseline", "");
   std::printf("%-40s %14.0f %12s  %s\n", baseline.name.c_str(), baseline.steps_per_s, "1.00", "");
   for (const Row& r : rows)
-    std::printf("%-40s %14.0f %12.2f  %s\n", r.name.c_str(), r.steps_per_s, r.steps_per_s / baseline.steps_per_s,
-                r.note.c_str());
+    std::printf("%-40s %14.0f %12.2f  %s\n", r.name.c_str(), r.steps_per_s,
+                r.steps_per_s / baseline.steps_per_s, r.note.c_str());
   std::printf("%-40s %14zu\n", "bytes per table (model + state + io)", bytes);
   std::printf("%-40s %14zu\n", "sizeof(TableState)", sizeof(TableState));
   std::printf("cores: %u\n", std::thread::hardware_concurrency());

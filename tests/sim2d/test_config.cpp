@@ -92,8 +92,9 @@ TEST(TableConfig, WrongTypeIsRefused) {
   EXPECT_NE(refusal("table:\n  ball: {mass_kg: heavy}\n")
                 .find("table.ball.mass_kg: must be a number, got 'heavy'"),
             std::string::npos);
-  EXPECT_NE(refusal("table:\n  ball: {mass_kg: .nan}\n").find("table.ball.mass_kg: must be a finite"),
-            std::string::npos);
+  EXPECT_NE(
+      refusal("table:\n  ball: {mass_kg: .nan}\n").find("table.ball.mass_kg: must be a finite"),
+      std::string::npos);
   EXPECT_NE(refusal("table:\n  rods: {id: home.goalie}\n").find("table.rods: must be a list"),
             std::string::npos);
   EXPECT_NE(refusal("table:\n  rods:\n    - {id: home.goalie, figures: 2.5}\n")
@@ -102,19 +103,24 @@ TEST(TableConfig, WrongTypeIsRefused) {
 }
 
 TEST(TableConfig, BadRodIdAndCrossFieldChecks) {
-  EXPECT_NE(refusal("table:\n  rods:\n    - {id: home.striker}\n").find("table.rods[0].id: 'home.striker' is not a rod id"),
+  EXPECT_NE(refusal("table:\n  rods:\n    - {id: home.striker}\n")
+                .find("table.rods[0].id: 'home.striker' is not a rod id"),
             std::string::npos);
-  EXPECT_NE(refusal("table:\n  field: {goal_width_m: 0.9}\n").find("table.field.goal_width_m: must be < field.width_m"),
+  EXPECT_NE(refusal("table:\n  field: {goal_width_m: 0.9}\n")
+                .find("table.field.goal_width_m: must be < field.width_m"),
             std::string::npos);
-  EXPECT_NE(refusal("table:\n  rods:\n    - {id: home.midfield, travel_m: 0.2}\n").find("table.rods[2].travel_m: the outer figure would leave the field"),
+  EXPECT_NE(refusal("table:\n  rods:\n    - {id: home.midfield, travel_m: 0.2}\n")
+                .find("table.rods[2].travel_m: the outer figure would leave the field"),
             std::string::npos);
-  EXPECT_NE(refusal("table:\n  motors:\n    rotary: {latency_s: 0.5}\n").find("latency_s: at most 0.063 s"),
+  EXPECT_NE(refusal("table:\n  motors:\n    rotary: {latency_s: 0.5}\n")
+                .find("latency_s: at most 0.063 s"),
             std::string::npos);
 }
 
 TEST(TableConfig, SyntaxErrorNamesTheLine) {
   EXPECT_NE(refusal("table:\n  ball: {mass_kg: 1\n").find("table.yaml: line"), std::string::npos);
-  EXPECT_NE(refusal("table:\n  ball: [1, 2]\n").find("table.ball: must be a map"), std::string::npos);
+  EXPECT_NE(refusal("table:\n  ball: [1, 2]\n").find("table.ball: must be a map"),
+            std::string::npos);
 }
 
 TEST(TableConfig, MissingFileIsRefused) {

@@ -39,8 +39,10 @@ class Controlled : public Table {
   struct Response {
     double settle_s = -1, overshoot = 0;
   };
-  Response step_response(bool lateral, double target, double band, double seconds, double resend_s = 0.02) {
-    const double start = lateral ? state.rods[kRod].lateral.position : state.rods[kRod].rotary.position;
+  Response step_response(bool lateral, double target, double band, double seconds,
+                         double resend_s = 0.02) {
+    const double start =
+        lateral ? state.rods[kRod].lateral.position : state.rods[kRod].rotary.position;
     const double t0 = state.time_s;
     control::RodCommand c;
     c.mode = control::Mode::Target;
@@ -51,7 +53,8 @@ class Controlled : public Table {
     for (int i = 0; i < std::lround(seconds / model.step_s); ++i) {
       if (state.time_s >= next_send - 1e-9) command(c), next_send += resend_s;  // an agent at 50 Hz
       tick();
-      const double x = lateral ? state.rods[kRod].lateral.position : state.rods[kRod].rotary.position;
+      const double x =
+          lateral ? state.rods[kRod].lateral.position : state.rods[kRod].rotary.position;
       r.overshoot = std::max(r.overshoot, (x - target) / (target - start));
       if (std::abs(x - target) > band) last_out = state.time_s;
     }

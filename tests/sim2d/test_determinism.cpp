@@ -21,7 +21,8 @@ uint64_t fnv(uint64_t h, const void* data, size_t n) {
 uint64_t state_hash(const TableState& s) {
   uint64_t h = 14695981039346656037ull;
   const BallState& b = s.ball;
-  for (double v : {s.time_s, b.x_m, b.y_m, b.vx_mps, b.vy_mps, b.pin_dy_m}) h = fnv(h, &v, sizeof v);
+  for (double v : {s.time_s, b.x_m, b.y_m, b.vx_mps, b.vy_mps, b.pin_dy_m})
+    h = fnv(h, &v, sizeof v);
   h = fnv(h, &b.pinned_by, sizeof b.pinned_by);
   for (const RodState& r : s.rods)
     for (const AxisState* a : {&r.lateral, &r.rotary})
@@ -37,7 +38,10 @@ struct Game {
   TableModel model;
   TableState state;
   uint64_t rng;
-  explicit Game(uint64_t seed) : model(build_model(config(), seed)), state(initial_state(model)), rng(seed * 2654435761u + 1) {
+  explicit Game(uint64_t seed)
+      : model(build_model(config(), seed)),
+        state(initial_state(model)),
+        rng(seed * 2654435761u + 1) {
     place_ball(state, 0.0, 0.05, 2.5, 1.3);
   }
   static TableConfig config() {
@@ -107,7 +111,8 @@ TEST(Determinism, BatchEqualsTablesSteppedOneByOne) {
   std::vector<TableState> solo;
   for (int i = 0; i < batch.size(); ++i) {
     place_ball(batch.state(i), 0.0, 0.0, 1.0 + i, 0.5);
-    for (auto& c : batch.commands(i)) c = {AxisCommand::power(0.3 - 0.1 * i), AxisCommand::power(0.5)};
+    for (auto& c : batch.commands(i))
+      c = {AxisCommand::power(0.3 - 0.1 * i), AxisCommand::power(0.5)};
     solo.push_back(batch.state(i));
   }
   batch.step(2000);

@@ -29,7 +29,8 @@ TEST_F(Table, AwayKickInItsOwnFrameMirrorsTheHomeKick) {
   auto setup = [&](TableState& s, int side) {
     for (int r = 0; r < kRods; ++r) place_rod(model, s, r, 0.0, M_PI / 2);
     const int rod = rod_of(side, Role::Attack);
-    place_rod(model, s, rod, rod_value_to_table_frame(side, 0.02), rod_value_to_table_frame(side, -1.2));
+    place_rod(model, s, rod, rod_value_to_table_frame(side, 0.02),
+              rod_value_to_table_frame(side, -1.2));
     const Vec2 ball = to_table_frame(side, {0.225 + 0.035, 0.02});
     place_ball(s, ball.x, ball.y);
   };

@@ -42,8 +42,10 @@ TEST_F(Table, WallReboundKeepsTheRestitutionRatio) {
   place_ball(state, 0.0, 0.1, 0.0, 2.0);
   double before = 0, after = 0;
   run(0.3, [&] {
-    if (state.ball.vy_mps > 0) before = state.ball.vy_mps;
-    else if (after == 0) after = -state.ball.vy_mps;
+    if (state.ball.vy_mps > 0)
+      before = state.ball.vy_mps;
+    else if (after == 0)
+      after = -state.ball.vy_mps;
   });
   ASSERT_GT(after, 0) << "no rebound";
   // Speed ratio across the bounce = wall restitution, within 0.02.
@@ -118,7 +120,8 @@ class Kick : public Table {
       if (since_touch < 0 && state.touching_mask) omega = omega_before, since_touch = 0;
       if (since_touch >= 0 && ++since_touch == 5) speed = ball_speed();
       omega_before = state.rods[kHomeAttack].rotary.velocity;
-      if (state.rods[kHomeAttack].rotary.position > 1.0) commands[kHomeAttack].rotary = AxisCommand::hold_position();
+      if (state.rods[kHomeAttack].rotary.position > 1.0)
+        commands[kHomeAttack].rotary = AxisCommand::hold_position();
     });
     if (speed_out) *speed_out = speed;
     return speed / (model.contact_depth_m * omega);
@@ -171,7 +174,8 @@ TEST_F(Table, NoTunnellingThroughWallsAt15mps) {
       if (!state.ball.in_play) return;
       worst = std::max(worst, std::abs(state.ball.y_m) - y_wall);
       if (std::abs(state.ball.y_m) > model.goal_half_width_m)
-        worst = std::max(worst, std::abs(state.ball.x_m) - (model.half_length_m - model.ball_radius_m + 1e-3));
+        worst = std::max(
+            worst, std::abs(state.ball.x_m) - (model.half_length_m - model.ball_radius_m + 1e-3));
     });
     EXPECT_LE(worst, 0) << "vx " << vx << " vy " << vy;
   }
@@ -213,7 +217,8 @@ TEST_F(Pin, PinnedBallIsDraggedWithTheRod) {
   commands[kHomeAttack].lateral = AxisCommand::power(1.0);
   double worst_dy = 0;
   run(0.04, [&] {
-    worst_dy = std::max(worst_dy, std::abs(state.ball.y_m - figure_y(model, state, state.ball.pinned_by) - dy0));
+    worst_dy = std::max(
+        worst_dy, std::abs(state.ball.y_m - figure_y(model, state, state.ball.pinned_by) - dy0));
   });
   // It moved with the rod (within a micrometre) and kept its x.
   EXPECT_GT(state.rods[kHomeAttack].lateral.position, 0.03);
@@ -233,7 +238,8 @@ TEST_F(Pin, RodFasterThanFrictionSlipsOffTheBall) {
   run(0.05);
   EXPECT_EQ(state.ball.pinned_by, -1);
   ASSERT_EQ(count(EventType::Released), 1);
-  const Event& released = *std::find_if(events.begin(), events.end(), [](const Event& e) { return e.type == EventType::Released; });
+  const Event& released = *std::find_if(
+      events.begin(), events.end(), [](const Event& e) { return e.type == EventType::Released; });
   EXPECT_EQ(released.value, 1) << "slipped";
   // It kept the speed friction gave it: below the rod's.
   EXPECT_GT(state.ball.vy_mps, 0.1);
@@ -310,7 +316,8 @@ TEST_F(Pin, TurningTheFigureDownOntoTheBallLocksIt) {
 // Motors: a config with no lag and no latency isolates the acceleration limit.
 TableConfig instant_drives() {
   TableConfig c = TableConfig::defaults();
-  for (RodConfig& r : c.rods) r.lateral.lag_s = r.lateral.latency_s = r.rotary.lag_s = r.rotary.latency_s = 0;
+  for (RodConfig& r : c.rods)
+    r.lateral.lag_s = r.lateral.latency_s = r.rotary.lag_s = r.rotary.latency_s = 0;
   return c;
 }
 

@@ -4,7 +4,6 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
-
 #include <string>
 
 #include "foos/sim2d/table_state.h"

@@ -10,8 +10,8 @@
 
 namespace foos::sim2d {
 
-inline constexpr int kSides = 2;          // 0 = home (defends x = -L/2), 1 = away
-inline constexpr int kRodsPerSide = 4;    // goalie, defense, midfield, attack
+inline constexpr int kSides = 2;        // 0 = home (defends x = -L/2), 1 = away
+inline constexpr int kRodsPerSide = 4;  // goalie, defense, midfield, attack
 inline constexpr int kRods = kSides * kRodsPerSide;
 inline constexpr int kMaxFiguresPerRod = 8;
 inline constexpr int kMaxFigures = kRods * kMaxFiguresPerRod;
@@ -47,9 +47,9 @@ struct BallConfig {
 
 // One figure's shape; the 2.5D model of SPEC.md uses these.
 struct FigureGeometry {
-  double axis_height_m = 0.078;   // rod axis above the field
-  double foot_length_m = 0.074;   // axis to toe
-  double foot_width_m = 0.022;    // along y
+  double axis_height_m = 0.078;     // rod axis above the field
+  double foot_length_m = 0.074;     // axis to toe
+  double foot_width_m = 0.022;      // along y
   double foot_thickness_m = 0.014;  // along x
 };
 
@@ -71,23 +71,23 @@ struct PinConfig {
 };
 
 struct AxisConfig {
-  double max_speed = 0;       // m/s (lateral) or rad/s (rotary)
-  double max_accel = 0;       // m/s^2 or rad/s^2
-  double lag_s = 0.005;       // first-order lag of the drive's speed setpoint
-  double latency_s = 0.010;   // actuation latency: a command acts this long after it is given
+  double max_speed = 0;      // m/s (lateral) or rad/s (rotary)
+  double max_accel = 0;      // m/s^2 or rad/s^2
+  double lag_s = 0.005;      // first-order lag of the drive's speed setpoint
+  double latency_s = 0.010;  // actuation latency: a command acts this long after it is given
 };
 
 struct RodConfig {
   std::string id;
-  double x_m = 0;            // rod axis position along the table
+  double x_m = 0;  // rod axis position along the table
   int figures = 0;
-  double spacing_m = 0;      // between neighbouring figures
-  double travel_m = 0;       // ± from centre to bumper
+  double spacing_m = 0;  // between neighbouring figures
+  double travel_m = 0;   // ± from centre to bumper
   AxisConfig lateral{3.5, 100.0};
   AxisConfig rotary{80.0, 4000.0};
-  double lateral_mass_kg = 1.0;          // what a ball impact pushes against along y
-  double rotary_inertia_kgm2 = 2.0e-4;   // what a ball impact turns
-  double bumper_restitution = 0.3;       // speed ratio of a rebound off a travel-limit bumper
+  double lateral_mass_kg = 1.0;         // what a ball impact pushes against along y
+  double rotary_inertia_kgm2 = 2.0e-4;  // what a ball impact turns
+  double bumper_restitution = 0.3;      // speed ratio of a rebound off a travel-limit bumper
 };
 
 // One figure's mechanical error: what the calibration does not know (Star-Kick paper).

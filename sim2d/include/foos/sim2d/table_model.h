@@ -11,8 +11,8 @@
 namespace foos::sim2d {
 
 struct AxisModel {
-  double max_speed;   // m/s or rad/s
-  double max_accel;   // m/s^2 or rad/s^2
+  double max_speed;  // m/s or rad/s
+  double max_accel;  // m/s^2 or rad/s^2
   double lag_s;
   int latency_steps;  // latency in whole physics steps
 };

@@ -11,10 +11,10 @@ namespace foos::sim2d {
 
 // One axis of a rod's motor: the plant a MotorCommand drives.
 struct AxisState {
-  double position = 0;   // m (lateral, 0 = centred) or rad (rotary, 0 = hanging down)
-  double velocity = 0;   // m/s or rad/s
-  double drive = 0;      // lagged power setpoint in [-1, 1]
-  bool holding = true;   // hold in force (braking, then locked at rest)
+  double position = 0;  // m (lateral, 0 = centred) or rad (rotary, 0 = hanging down)
+  double velocity = 0;  // m/s or rad/s
+  double drive = 0;     // lagged power setpoint in [-1, 1]
+  bool holding = true;  // hold in force (braking, then locked at rest)
 };
 
 struct RodState {
@@ -24,9 +24,9 @@ struct RodState {
 struct BallState {
   double x_m = 0, y_m = 0;
   double vx_mps = 0, vy_mps = 0;
-  bool in_play = false;   // false once it dropped into a goal, until it is placed again
-  int pinned_by = -1;     // figure index holding it, or -1
-  double pin_dy_m = 0;    // ball y minus the pinning figure's y
+  bool in_play = false;  // false once it dropped into a goal, until it is placed again
+  int pinned_by = -1;    // figure index holding it, or -1
+  double pin_dy_m = 0;   // ball y minus the pinning figure's y
 };
 
 // Commands given but not yet acting (actuation latency), per axis, as a ring of power levels
@@ -47,9 +47,9 @@ struct TableState {
   LatencyQueue pending;
   // match bookkeeping
   std::array<int, kSides> score{0, 0};
-  double rest_time_s = 0;       // how long the ball has been at rest out of reach
+  double rest_time_s = 0;  // how long the ball has been at rest out of reach
   bool stuck_reported = false;
-  uint64_t touching_mask = 0;   // figures in contact with the ball after the last step
+  uint64_t touching_mask = 0;  // figures in contact with the ball after the last step
   // profiling: steps whose ball needed the Box2D world (a wall or blocking figure within reach)
   uint64_t contact_steps = 0;
 };
