@@ -401,11 +401,17 @@ TEST_F(Table, HoldResistsAnImpactThatTurnsAnUnheldRod) {
 TEST_F(Table, BumperReflectsTheRodAtTheTravelLimit) {
   use(instant_drives());
   commands[kHomeAttack].lateral = AxisCommand::power(1.0);
-  double max_pos = 0;
-  run(0.2, [&] { max_pos = std::max(max_pos, state.rods[kHomeAttack].lateral.position); });
+  double max_pos = 0, rebound = 0;
+  run(0.2, [&] {
+    max_pos = std::max(max_pos, state.rods[kHomeAttack].lateral.position);
+    if (rebound == 0 && count(EventType::Bumper) == 1) rebound = state.rods[kHomeAttack].lateral.velocity;
+  });
   EXPECT_LE(max_pos, model.rods[kHomeAttack].travel_m);
   ASSERT_GE(count(EventType::Bumper), 1);
-  EXPECT_GT(events.front().value, 1.0);
+  const double impact = events.front().value;
+  EXPECT_GT(impact, 1.0);
+  // Elastic bumper: it comes back at restitution times the impact speed (exactly, one step).
+  EXPECT_NEAR(rebound, -model.rods[kHomeAttack].bumper_restitution * impact, 1e-12);
 }
 
 TEST_F(Table, SideFacesPushTheBallSideways) {
