@@ -20,8 +20,6 @@ target_include_directories(foos_sim2d SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # Scenario files: a table, a ball, rods and timed commands (through the control library), run
 # for a duration. Used by `foos scenario` and by the tests.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/scenario.cpp) # TEMP
 add_library(foos_scenario STATIC src/scenario.cpp)
 target_include_directories(foos_scenario PUBLIC include)
 target_link_libraries(foos_scenario PUBLIC foos_sim2d foos_control)
-endif() # TEMP

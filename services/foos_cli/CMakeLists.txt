@@ -1,0 +1,11 @@
+# `foos`, the command line tool: one subcommand per file (scenario_command.cpp, ...), wired
+# together in main.cpp.
+find_package(CLI11 CONFIG REQUIRED)
+
+add_executable(foos
+  main.cpp
+  scenario_command.cpp
+)
+target_link_libraries(foos PRIVATE foos_scenario CLI11::CLI11)
+target_compile_definitions(foos PRIVATE FOOS_VERSION="${PROJECT_VERSION}")
+set_target_properties(foos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,0 +1,30 @@
+// `foos`: the project's command line tool. Each subcommand lives in its own file and registers
+// itself here; main() only parses and dispatches.
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <vector>
+
+#include "command.h"
+#include "scenario_command.h"
+
+int main(int argc, char** argv) {
+  using namespace foos::cli;
+  CLI::App foos{"Foos: a robotic table football simulator", "foos"};
+  foos.set_version_flag("--version", FOOS_VERSION);
+  // At most one, not exactly one: CLI11 would then call `foos bogus` a missing subcommand
+  // instead of naming the word it did not expect.
+  foos.require_subcommand(0, 1);
+  const std::vector<Command> commands = {add_scenario_command(foos)};
+  try {
+    foos.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = foos.exit(e);
+    if (code == 0) return kExitOk;  // --help, --version
+    std::cerr << "Run 'foos --help' to see the commands.\n";
+    return kExitBadInput;
+  }
+  for (const Command& c : commands)
+    if (c.app->parsed()) return c.run();
+  std::cerr << "A subcommand is required.\nRun 'foos --help' to see the commands.\n";
+  return kExitBadInput;
+}
