@@ -1,0 +1,236 @@
+// The bus: one Fast DDS participant per process, typed writers and readers with the QoS of their
+// topic (qos.h), and a clean shutdown on SIGINT/SIGTERM. Services wire topics to the libraries
+// with it; no library outside services/ sees DDS.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "foos/bus/qos.h"
+
+namespace foos::bus {
+
+namespace dds = eprosima::fastdds::dds;
+
+// Topic names (SPEC.md).
+inline constexpr const char* kTableStateTopic = "foos/table_state";
+inline constexpr const char* kRodFeedbackTopic = "foos/rod_feedback";
+inline constexpr const char* kBallTopic = "foos/ball";
+inline constexpr const char* kMotorCommandTopic = "foos/motor_command";
+inline constexpr const char* kMatchTopic = "foos/match";
+inline constexpr const char* kSimControlTopic = "foos/sim_control";
+inline constexpr const char* kDiagnosticsTopic = "foos/diagnostics";
+inline constexpr const char* kCameraFrameTopic = "foos/camera_frame";
+// foos/home/rod_command, foos/away/rod_command
+std::string rod_command_topic(int side);
+
+// SIGINT and SIGTERM end the process's loops: install once at the start of main (before any
+// thread is created, so every thread inherits the blocked signals), then poll requested() or
+// sleep with wait_for(), which returns early on a signal.
+class Shutdown {
+ public:
+  static void install();
+  static bool requested();
+  static void request();  // as if a signal came: for tests and for a service ending itself
+  // Sleeps up to `timeout`; true when shutdown was requested.
+  static bool wait_for(std::chrono::nanoseconds timeout);
+};
+
+// Samples from a reader's listener thread to the service's own loop.
+template <class T>
+class Mailbox {
+ public:
+  void push(T sample) {
+    {
+      std::lock_guard lock(mutex_);
+      queue_.push_back(std::move(sample));
+    }
+    cv_.notify_all();
+  }
+  // Waits up to `timeout` for a sample; false on timeout or shutdown.
+  bool pop(T& out, std::chrono::nanoseconds timeout) {
+    std::unique_lock lock(mutex_);
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (queue_.empty()) {
+      if (Shutdown::requested()) return false;
+      const auto slice = std::min<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now(),
+                                                            std::chrono::milliseconds(20));
+      if (slice <= std::chrono::nanoseconds(0)) return false;
+      cv_.wait_for(lock, slice);
+    }
+    out = std::move(queue_.front());
+    queue_.pop_front();
+    return true;
+  }
+  bool try_pop(T& out) { return pop(out, std::chrono::nanoseconds(0)); }
+  size_t size() const {
+    std::lock_guard lock(mutex_);
+    return queue_.size();
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<T> queue_;
+};
+
+class Participant;
+
+template <class T, class PubSubType>
+class Writer {
+ public:
+  Writer(Participant& p, const std::string& topic);
+  ~Writer();
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  bool write(const T& sample) { return writer_->write(const_cast<T*>(&sample)); }
+  int matched() const { return matched_.load(); }
+  // Waits until at least n readers matched; false on timeout or shutdown.
+  bool wait_for_readers(int n, std::chrono::milliseconds timeout) const;
+
+ private:
+  struct Listener : dds::DataWriterListener {
+    std::atomic<int>* matched;
+    void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+      matched->store(s.current_count);
+    }
+  };
+  Participant& participant_;
+  dds::Topic* topic_ = nullptr;
+  dds::DataWriter* writer_ = nullptr;
+  std::atomic<int> matched_{0};
+  Listener listener_;
+};
+
+template <class T, class PubSubType>
+class Reader {
+ public:
+  // `on_sample` runs on the participant's listener thread, once per valid sample.
+  Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample);
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+  int matched() const { return matched_.load(); }
+  bool wait_for_writers(int n, std::chrono::milliseconds timeout) const;
+
+ private:
+  struct Listener : dds::DataReaderListener {
+    std::function<void(T&&)> on_sample;
+    std::atomic<int>* matched;
+    void on_data_available(dds::DataReader* reader) override {
+      T sample;
+      dds::SampleInfo info;
+      while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK)
+        if (info.valid_data) on_sample(std::move(sample));
+    }
+    void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+      matched->store(s.current_count);
+    }
+  };
+  Participant& participant_;
+  dds::Topic* topic_ = nullptr;
+  dds::DataReader* reader_ = nullptr;
+  std::atomic<int> matched_{0};
+  Listener listener_;
+};
+
+// One DDS participant: created from the XML profile in FASTDDS_DEFAULT_PROFILES_FILE (see
+// deploy/dds/) or `profile_file`, on domain FOOS_DOMAIN (default 0).
+class Participant {
+ public:
+  explicit Participant(const std::string& name, const std::string& profile_file = "");
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  dds::DomainParticipant* get() { return participant_; }
+  dds::Publisher* publisher() { return publisher_; }
+  dds::Subscriber* subscriber() { return subscriber_; }
+  // Registers the type on first use and returns the (shared) topic.
+  template <class PubSubType>
+  dds::Topic* topic(const std::string& name) {
+    std::lock_guard lock(mutex_);
+    PubSubType probe;
+    const std::string type_name = probe.getName();
+    if (!participant_->find_type(type_name)) dds::TypeSupport(new PubSubType()).register_type(participant_);
+    if (auto* d = participant_->lookup_topicdescription(name)) return static_cast<dds::Topic*>(d);
+    dds::Topic* t = participant_->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+    if (!t) throw std::runtime_error("cannot create topic " + name);
+    return t;
+  }
+
+ private:
+  std::mutex mutex_;
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+};
+
+template <class T, class P>
+Writer<T, P>::Writer(Participant& p, const std::string& topic) : participant_(p) {
+  topic_ = p.topic<P>(topic);
+  listener_.matched = &matched_;
+  writer_ = p.publisher()->create_datawriter(topic_, writer_qos(topic), &listener_);
+  if (!writer_) throw std::runtime_error("cannot create a writer on " + topic);
+}
+
+template <class T, class P>
+Writer<T, P>::~Writer() {
+  participant_.publisher()->delete_datawriter(writer_);
+}
+
+template <class T, class P>
+bool Writer<T, P>::wait_for_readers(int n, std::chrono::milliseconds timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (matched_.load() < n) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    if (Shutdown::wait_for(std::chrono::milliseconds(5))) return false;
+  }
+  return true;
+}
+
+template <class T, class P>
+Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample)
+    : participant_(p) {
+  topic_ = p.topic<P>(topic);
+  listener_.on_sample = std::move(on_sample);
+  listener_.matched = &matched_;
+  reader_ = p.subscriber()->create_datareader(topic_, reader_qos(topic), &listener_);
+  if (!reader_) throw std::runtime_error("cannot create a reader on " + topic);
+}
+
+template <class T, class P>
+Reader<T, P>::~Reader() {
+  reader_->set_listener(nullptr);
+  participant_.subscriber()->delete_datareader(reader_);
+}
+
+template <class T, class P>
+bool Reader<T, P>::wait_for_writers(int n, std::chrono::milliseconds timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (matched_.load() < n) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    if (Shutdown::wait_for(std::chrono::milliseconds(5))) return false;
+  }
+  return true;
+}
+
+}  // namespace foos::bus

@@ -1,0 +1,75 @@
+#include "foos/bus/qos.h"
+
+#include <stdexcept>
+
+namespace foos::bus {
+
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+struct TopicQos {
+  bool reliable;
+  bool transient_local;
+  int depth;  // 0: keep all
+};
+
+// Why each topic has the QoS it has:
+// - table_state, rod_feedback: the simulator's clock. Reliable and keep-all, so lockstep agents
+//   and the recorder see every tick; a slow reader slows the simulator (lockstep runs "as fast
+//   as the slowest participant") instead of losing samples.
+// - <side>/rod_command, motor_command: the latest intent matters, but lockstep waits for each
+//   tick's answer, so reliable with a short history.
+// - match: transient-local, last one: a late joiner (a display, a restarted referee) gets the
+//   current score at once.
+// - sim_control: transient-local, last per agent (keyed by agent id): a simulator that starts
+//   after its agents still learns who registered; stale actions carry their tick and are ignored.
+// - ball: reliable, short history: agents in lockstep read each estimate.
+// - diagnostics: transient-local, last per process: a monitor joining late sees every counter.
+// - camera_frame: best effort, last few: a late frame is worth nothing and frames are large.
+TopicQos topic_qos(const std::string& topic) {
+  if (topic == "foos/table_state" || topic == "foos/rod_feedback") return {true, false, 0};
+  if (topic == "foos/home/rod_command" || topic == "foos/away/rod_command" ||
+      topic == "foos/motor_command")
+    return {true, false, 16};
+  if (topic == "foos/match") return {true, true, 1};
+  if (topic == "foos/sim_control") return {true, true, 1};
+  if (topic == "foos/ball") return {true, false, 16};
+  if (topic == "foos/diagnostics") return {true, true, 1};
+  if (topic == "foos/camera_frame") return {false, false, 4};
+  throw std::invalid_argument("no QoS is defined for topic " + topic);
+}
+
+template <class Q>
+void apply(const TopicQos& t, Q& q) {
+  q.reliability().kind = t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  if (t.depth == 0) {
+    q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = 8 * 5000;
+    q.resource_limits().max_instances = 8;  // tables sharing the domain
+    q.resource_limits().max_samples_per_instance = 5000;
+  } else {
+    q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+    q.history().depth = t.depth;
+  }
+}
+
+}  // namespace
+
+dds::DataWriterQos writer_qos(const std::string& topic) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  const TopicQos t = topic_qos(topic);
+  apply(t, q);
+  // A full keep-all reader blocks the writer this long before the write fails.
+  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
+  return q;
+}
+
+dds::DataReaderQos reader_qos(const std::string& topic) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  apply(topic_qos(topic), q);
+  return q;
+}
+
+}  // namespace foos::bus

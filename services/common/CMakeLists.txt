@@ -1,0 +1,4 @@
+# Shared by the services: options, model loading, drop counting, topic <-> domain conversion.
+add_library(foos_service STATIC src/service.cpp src/convert.cpp)
+target_include_directories(foos_service PUBLIC include)
+target_link_libraries(foos_service PUBLIC foos_bus foos_sim2d foos_control CLI11::CLI11)

@@ -1,0 +1,41 @@
+// Conversion between the topic types (idl/foos.idl) and the libraries' domain types, for the
+// types several services share; each service converts its own types in its own file.
+#pragma once
+
+#include <foos.h>
+#include <foosPubSubTypes.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "foos/control/rod_command.h"
+#include "foos/sim2d/step.h"
+
+namespace foos::service {
+
+// Simulator state -> topic, with the events since the last published state.
+msg::TableState to_msg(const std::string& table_id, uint64_t tick, const sim2d::TableState& state,
+                       const std::vector<sim2d::Event>& events);
+msg::RodFeedback feedback_msg(const std::string& table_id, uint64_t tick,
+                              const sim2d::TableState& state);
+// Topic -> a simulator state good for viewing, rendering and players (ball, rods, score,
+// time); the latency queue and bookkeeping of the real state are not on the topic.
+sim2d::TableState from_msg(const sim2d::TableModel& model, const msg::TableState& m);
+std::vector<sim2d::Event> events_of(const msg::TableState& m);
+
+// A rod command from the topic (side frame) -> control's type, or the reason it is refused
+// (role out of range, unknown mode, non-finite numbers, too many primitives, ...).
+struct DecodedRodCommand {
+  int role = -1;
+  control::RodCommand command;
+  std::string error;  // empty when valid
+};
+DecodedRodCommand decode(const msg::RodCommand& m);
+msg::RodCommand encode(int role, const control::RodCommand& c);
+
+// control's side-frame command -> the table frame: lateral and rotary values (and primitive
+// powers) change sign for the away side; angles too (SPEC.md side frames).
+control::RodCommand to_table_frame(int side, const control::RodCommand& side_frame);
+
+}  // namespace foos::service

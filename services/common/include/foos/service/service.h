@@ -1,0 +1,59 @@
+// What every Foos service shares: the common command-line options, the table model they agree
+// on, a log line format, and the count of dropped input with its reasons.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <string>
+
+#include "foos/sim2d/table_model.h"
+
+namespace foos::service {
+
+struct CommonOptions {
+  std::string table_id = "table-1";
+  std::string table_file;   // empty: the default table
+  uint64_t seed = 0;        // mechanical-error draws; the simulator and agents must agree
+  std::string dds_profile;  // empty: FASTDDS_DEFAULT_PROFILES_FILE or Fast DDS defaults
+  int tick_steps = 5;       // physics steps per lockstep tick (5 ms: a 200 Hz control loop)
+  int decision_ticks = 4;   // ticks per agent decision (20 ms, 50 Hz)
+};
+void add_common_options(CLI::App& app, CommonOptions& options);
+// The model from the table file (or the default) and seed; a bad file throws ConfigError.
+sim2d::TableModel load_model(const CommonOptions& options);
+
+// Runs a service's main: installs the shutdown handler, runs `body`, turns exceptions into a
+// message "<name>: <what>" and exit status 2 (config) or 1 (anything else).
+int run_service(const std::string& name, int argc, char** argv, CLI::App& app,
+                const std::function<int()>& body);
+
+void log(const std::string& service, const std::string& line);
+
+// Input that was not obeyed: counted per reason, logged at most once a second per reason.
+class DropCounter {
+ public:
+  explicit DropCounter(std::string service) : service_(std::move(service)) {}
+  void received() { ++received_; }
+  void drop(const std::string& reason);
+  uint64_t received_count() const { return received_; }
+  uint64_t dropped_count() const;
+  std::string last_reason() const;
+  std::map<std::string, uint64_t> by_reason() const;
+
+ private:
+  std::string service_;
+  mutable std::mutex mutex_;
+  std::map<std::string, uint64_t> counts_;
+  std::map<std::string, std::chrono::steady_clock::time_point> last_logged_;
+  std::string last_reason_;
+  std::atomic<uint64_t> received_{0};
+};
+
+}  // namespace foos::service

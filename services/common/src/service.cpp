@@ -1,0 +1,81 @@
+#include "foos/service/service.h"
+
+#include <iostream>
+
+#include "foos/bus/bus.h"
+#include "foos/config/yaml_config.h"
+
+namespace foos::service {
+
+void add_common_options(CLI::App& app, CommonOptions& o) {
+  app.add_option("--table-id", o.table_id, "table (match) this process serves")->capture_default_str();
+  app.add_option("--table", o.table_file, "table config YAML (default: SPEC.md's table)");
+  app.add_option("--seed", o.seed, "seed of the per-figure mechanical errors")->capture_default_str();
+  app.add_option("--dds-profile", o.dds_profile, "Fast DDS XML profile file (see deploy/dds/)");
+  app.add_option("--tick-steps", o.tick_steps, "physics steps per lockstep tick")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--decision-ticks", o.decision_ticks, "ticks per agent decision")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+}
+
+sim2d::TableModel load_model(const CommonOptions& o) {
+  const sim2d::TableConfig config =
+      o.table_file.empty() ? sim2d::TableConfig::defaults() : sim2d::load_table_config(o.table_file);
+  return sim2d::build_model(config, o.seed);
+}
+
+int run_service(const std::string& name, int argc, char** argv, CLI::App& app,
+                const std::function<int()>& body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  bus::Shutdown::install();
+  try {
+    return body();
+  } catch (const config::ConfigError& e) {
+    std::cerr << name << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << name << ": " << e.what() << "\n";
+    return 1;
+  }
+}
+
+void log(const std::string& service, const std::string& line) {
+  std::cout << service << ": " << line << std::endl;
+}
+
+void DropCounter::drop(const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  ++counts_[reason];
+  last_reason_ = reason;
+  const auto now = std::chrono::steady_clock::now();
+  auto& last = last_logged_[reason];
+  if (now - last > std::chrono::seconds(1)) {
+    last = now;
+    std::cerr << service_ << ": dropped (" << counts_[reason] << "x so far): " << reason << std::endl;
+  }
+}
+
+uint64_t DropCounter::dropped_count() const {
+  std::lock_guard lock(mutex_);
+  uint64_t n = 0;
+  for (const auto& [r, c] : counts_) n += c;
+  return n;
+}
+
+std::string DropCounter::last_reason() const {
+  std::lock_guard lock(mutex_);
+  return last_reason_;
+}
+
+std::map<std::string, uint64_t> DropCounter::by_reason() const {
+  std::lock_guard lock(mutex_);
+  return counts_;
+}
+
+}  // namespace foos::service

@@ -1,0 +1,237 @@
+// foos-control: one per side. Turns the side's rod commands (side frame) into motor commands
+// with the control library, which enforces travel and speed limits and holds a rod whose
+// commands stop (watchdog). Runs one control step per rod_feedback tick; in lockstep it waits
+// for its side's registered players on their decision ticks, so no command is ever missed.
+#include <array>
+#include <cmath>
+#include <map>
+
+#include "foos/bus/bus.h"
+#include "foos/config/yaml_config.h"
+#include "foos/control/controller_config.h"
+#include "foos/control/rod_controller.h"
+#include "foos/service/convert.h"
+#include "foos/service/service.h"
+#include "foos/sim2d/frames.h"
+
+using namespace foos;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Options {
+  service::CommonOptions common;
+  std::string side = "home";
+  std::string control_file;  // a YAML file with a `control:` map (control::load_controller_config)
+  double player_timeout_s = 1.0;
+};
+
+class SideControl {
+ public:
+  explicit SideControl(const Options& o)
+      : o_(o),
+        side_(o.side == "home" ? 0 : 1),
+        name_("foos-control." + o.side),
+        model_(service::load_model(o.common)),
+        participant_(name_, o.common.dds_profile),
+        motor_writer_(participant_, bus::kMotorCommandTopic),
+        control_writer_(participant_, bus::kSimControlTopic),
+        diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
+        feedback_reader_(participant_, bus::kRodFeedbackTopic,
+                         [this](msg::RodFeedback&& m) { feedback_.push(std::move(m)); }),
+        command_reader_(participant_, bus::rod_command_topic(side_),
+                        [this](msg::RodCommands&& m) { commands_.push(std::move(m)); }),
+        roster_reader_(participant_, bus::kSimControlTopic,
+                       [this](msg::SimControl&& m) { roster_.push(std::move(m)); }),
+        drops_(name_) {
+    control::ControllerConfig base;
+    if (!o.control_file.empty()) {
+      const config::Node root = config::Node::load_file(o.control_file);
+      base = control::load_controller_config(root.child("control"));
+      root.finish();
+    }
+    for (int role = 0; role < 4; ++role) {
+      control::ControllerConfig c = base;
+      c.limits.travel_m = model_.rods[sim2d::rod_of(side_, static_cast<sim2d::Role>(role))].travel_m;
+      controllers_.emplace_back(c);
+    }
+  }
+
+  int run() {
+    register_with_sim();
+    uint64_t handled = 0;
+    auto last_diag = Clock::now();
+    while (!bus::Shutdown::requested()) {
+      msg::RodFeedback fb;
+      if (!feedback_.pop(fb, std::chrono::milliseconds(100))) {
+        if (Clock::now() - last_diag > std::chrono::seconds(1)) register_with_sim(), last_diag = Clock::now();
+        continue;
+      }
+      if (fb.table_id() != o_.common.table_id) {
+        drops_.drop("rod_feedback for table '" + fb.table_id() + "', not served here");
+        continue;
+      }
+      take_roster();
+      wait_for_players(fb.tick());
+      take_commands(fb.time_s());
+      publish_motor(fb);
+      if (++handled % 200 == 0 || Clock::now() - last_diag > std::chrono::seconds(1)) {
+        publish_diagnostics(fb.time_s());
+        last_diag = Clock::now();
+      }
+    }
+    publish_diagnostics(0);
+    msg::SimControl bye = registration();
+    bye.kind(1);
+    control_writer_.write(bye);
+    service::log(name_, "stopped; dropped " + std::to_string(drops_.dropped_count()) + " commands");
+    return 0;
+  }
+
+ private:
+  msg::SimControl registration() const {
+    msg::SimControl r;
+    r.table_id(o_.common.table_id);
+    r.agent_id(name_);
+    r.kind(0);
+    r.role(0);
+    r.side(static_cast<uint8_t>(side_));
+    r.period_ticks(1);
+    return r;
+  }
+  void register_with_sim() { control_writer_.write(registration()); }
+
+  void take_roster() {
+    msg::SimControl m;
+    while (roster_.try_pop(m)) {
+      if (m.table_id() != o_.common.table_id || m.role() != 1 || m.side() != side_) continue;
+      if (m.kind() == 1) players_.erase(m.agent_id());
+      else players_.try_emplace(m.agent_id(), Player{std::max<uint32_t>(1, m.period_ticks())});
+    }
+  }
+
+  struct Player {
+    uint32_t period_ticks;
+    uint64_t answered_tick = UINT64_MAX;
+    bool lost = false;
+  };
+
+  // Lockstep: a registered player answers its decision ticks; wait for those answers.
+  void wait_for_players(uint64_t tick) {
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(o_.player_timeout_s));
+    for (;;) {
+      drain_commands();
+      bool all = true;
+      for (auto& [id, p] : players_)
+        if (!p.lost && tick % p.period_ticks == 0 && (p.answered_tick == UINT64_MAX || p.answered_tick < tick)) all = false;
+      if (all || bus::Shutdown::requested()) return;
+      if (Clock::now() > deadline) {
+        for (auto& [id, p] : players_)
+          if (!p.lost && tick % p.period_ticks == 0 && (p.answered_tick == UINT64_MAX || p.answered_tick < tick)) {
+            p.lost = true;
+            service::log(name_, "player " + id + " did not answer tick " + std::to_string(tick) + ": no longer waiting for it");
+          }
+        return;
+      }
+      msg::RodCommands m;
+      if (commands_.pop(m, std::chrono::microseconds(500))) on_commands(m);
+      take_roster();
+    }
+  }
+
+  void drain_commands() {
+    msg::RodCommands m;
+    while (commands_.try_pop(m)) on_commands(m);
+  }
+
+  void on_commands(const msg::RodCommands& m) {
+    drops_.received();
+    if (m.table_id() != o_.common.table_id)
+      return drops_.drop("rod_command for table '" + m.table_id() + "', not served here");
+    auto it = players_.find(m.agent_id());
+    if (it != players_.end()) it->second.answered_tick = m.tick(), it->second.lost = false;
+    for (const msg::RodCommand& rc : m.rods()) {
+      service::DecodedRodCommand d = service::decode(rc);
+      if (!d.error.empty()) {
+        drops_.drop("rod_command from " + m.agent_id() + ": " + d.error);
+        continue;
+      }
+      pending_[d.role] = service::to_table_frame(side_, d.command);
+    }
+  }
+
+  void take_commands(double now_s) {
+    drain_commands();
+    for (auto& [role, c] : pending_) {
+      const control::CommandResult r = controllers_[role].set_command(c, now_s);
+      if (!r.ok) drops_.drop("rod " + std::to_string(role) + ": " + r.reason);
+    }
+    pending_.clear();
+  }
+
+  void publish_motor(const msg::RodFeedback& fb) {
+    msg::MotorCommand out;
+    out.table_id(o_.common.table_id);
+    out.side(static_cast<uint8_t>(side_));
+    out.tick(fb.tick());
+    for (int role = 0; role < 4; ++role) {
+      const int rod = sim2d::rod_of(side_, static_cast<sim2d::Role>(role));
+      const control::RodOutput y = controllers_[role].update({fb.time_s(), fb.lateral_m()[rod], fb.angle_rad()[rod]});
+      auto axis = [](const control::AxisOutput& a) {
+        msg::AxisDrive d;
+        d.hold(a.hold);
+        d.u(static_cast<float>(a.hold ? 0.0 : a.u));
+        return d;
+      };
+      out.rods()[role].lateral(axis(y.lateral));
+      out.rods()[role].rotary(axis(y.rotary));
+    }
+    motor_writer_.write(out);
+  }
+
+  void publish_diagnostics(double t) {
+    msg::Diagnostics d;
+    d.table_id(o_.common.table_id);
+    d.process(name_);
+    d.time_s(t);
+    d.received(drops_.received_count());
+    uint64_t watchdog = 0;
+    for (const auto& c : controllers_) watchdog += c.watchdog_trips(), (void)c;
+    d.dropped(drops_.dropped_count());
+    d.last_drop_reason(drops_.last_reason());
+    d.rate_hz(static_cast<double>(watchdog));
+    diagnostics_writer_.write(d);
+  }
+
+  Options o_;
+  int side_;
+  std::string name_;
+  sim2d::TableModel model_;
+  std::vector<control::RodController> controllers_;
+  std::map<int, control::RodCommand> pending_;
+  std::map<std::string, Player> players_;
+  bus::Participant participant_;
+  bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> motor_writer_;
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
+  bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
+  bus::Mailbox<msg::RodFeedback> feedback_;
+  bus::Mailbox<msg::RodCommands> commands_;
+  bus::Mailbox<msg::SimControl> roster_;
+  bus::Reader<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_reader_;
+  bus::Reader<msg::RodCommands, msg::RodCommandsPubSubType> command_reader_;
+  bus::Reader<msg::SimControl, msg::SimControlPubSubType> roster_reader_;
+  service::DropCounter drops_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"foos-control: one side's rod control on DDS"};
+  Options o;
+  service::add_common_options(app, o.common);
+  app.add_option("--side", o.side, "home or away")->check(CLI::IsMember({"home", "away"}))->required();
+  app.add_option("--control", o.control_file, "YAML file with a control: map (PID gains, limits, watchdog)");
+  app.add_option("--player-timeout-s", o.player_timeout_s, "wall time a lockstep player may take")->check(CLI::PositiveNumber);
+  return service::run_service("foos-control", argc, argv, app, [&] { return SideControl(o).run(); });
+}

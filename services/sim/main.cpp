@@ -1,0 +1,251 @@
+// foos-sim: runs sim2d and serves it on DDS. Publishes table_state and rod_feedback each tick,
+// takes motor_command and sim_control. Two clocks (SPEC.md): realtime paces ticks to the wall
+// clock; lockstep publishes tick k, waits until every registered agent answered tick k, then
+// steps, so no agent ever misses a tick and the run goes as fast as the slowest participant.
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <thread>
+#include <variant>
+
+#include "foos/bus/bus.h"
+#include "foos/service/convert.h"
+#include "foos/service/service.h"
+
+using namespace foos;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr const char* kName = "foos-sim";
+
+enum Role : uint8_t { kControl = 0, kPlayer = 1, kReferee = 2, kObserver = 3 };
+
+struct Agent {
+  uint8_t role, side;
+  uint32_t period_ticks;
+  uint64_t answered_tick = UINT64_MAX;  // the last tick it answered
+  bool lost = false;                    // stopped answering: not waited for until it answers
+};
+
+struct Options {
+  service::CommonOptions common;
+  std::string clock = "lockstep";
+  double lockstep_timeout_s = 1.0;
+  double motor_watchdog_s = 0.05;
+  double duration_s = 0;  // 0: until stopped
+  bool serve_at_start = false;
+};
+
+class Simulator {
+ public:
+  explicit Simulator(const Options& o)
+      : o_(o),
+        model_(service::load_model(o.common)),
+        state_(sim2d::initial_state(model_)),
+        participant_(kName, o.common.dds_profile),
+        state_writer_(participant_, bus::kTableStateTopic),
+        feedback_writer_(participant_, bus::kRodFeedbackTopic),
+        diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
+        motor_reader_(participant_, bus::kMotorCommandTopic,
+                      [this](msg::MotorCommand&& m) { inbox_.push(std::move(m)); }),
+        control_reader_(participant_, bus::kSimControlTopic,
+                        [this](msg::SimControl&& m) { inbox_.push(std::move(m)); }),
+        drops_(kName) {
+    commands_ = sim2d::hold_all();
+    if (o.serve_at_start) sim2d::place_ball(state_, 0.0, 0.0, 0.3, 1.0);
+  }
+
+  int run() {
+    const bool lockstep = o_.clock == "lockstep";
+    service::log(kName, "table " + o_.common.table_id + ", " + o_.clock + " clock, tick " +
+                            std::to_string(o_.common.tick_steps) + " ms");
+    const auto tick_period = std::chrono::duration<double>(o_.common.tick_steps * model_.step_s);
+    const auto t0 = Clock::now();
+    auto last_diag = Clock::now();
+    uint64_t tick = 0;
+    while (!bus::Shutdown::requested()) {
+      publish(tick);
+      if (lockstep) {
+        wait_for_answers(tick);
+      } else {
+        const auto due = t0 + std::chrono::duration_cast<Clock::duration>(tick_period * (tick + 1));
+        while (Clock::now() < due && !bus::Shutdown::requested()) {
+          drain(tick);
+          bus::Shutdown::wait_for(std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(1)));
+        }
+      }
+      drain(tick);
+      if (!paused_) advance();
+      ++tick;
+      if (Clock::now() - last_diag > std::chrono::seconds(1)) {
+        publish_diagnostics(tick, std::chrono::duration<double>(Clock::now() - t0).count());
+        last_diag = Clock::now();
+      }
+      if (o_.duration_s > 0 && state_.time_s >= o_.duration_s - 1e-9) break;
+    }
+    publish_diagnostics(tick, std::chrono::duration<double>(Clock::now() - t0).count());
+    service::log(kName, "stopped at t = " + std::to_string(state_.time_s) + " s after " +
+                            std::to_string(tick) + " ticks; dropped " +
+                            std::to_string(drops_.dropped_count()) + " commands");
+    return 0;
+  }
+
+ private:
+  void publish(uint64_t tick) {
+    // Feedback first: the controls, on the critical path of lockstep, need only that.
+    feedback_writer_.write(service::feedback_msg(o_.common.table_id, tick, state_));
+    state_writer_.write(service::to_msg(o_.common.table_id, tick, state_, events_));
+    events_.clear();
+  }
+
+  // Lockstep: every registered agent that answers this tick must have; one that stays silent
+  // for lockstep_timeout_s is marked lost (logged) so a crashed agent cannot stall the table.
+  void wait_for_answers(uint64_t tick) {
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(o_.lockstep_timeout_s));
+    for (;;) {
+      drain(tick);
+      bool all = true;
+      for (auto& [id, a] : agents_) {
+        if (a.lost || !waits_for(a) || tick % a.period_ticks != 0) continue;
+        if (a.answered_tick == UINT64_MAX || a.answered_tick < tick) all = false;
+      }
+      if (all || bus::Shutdown::requested()) return;
+      if (Clock::now() > deadline) {
+        for (auto& [id, a] : agents_)
+          if (!a.lost && waits_for(a) && tick % a.period_ticks == 0 && (a.answered_tick == UINT64_MAX || a.answered_tick < tick)) {
+            a.lost = true;
+            service::log(kName, "agent " + id + " did not answer tick " + std::to_string(tick) + " in " +
+                                    std::to_string(o_.lockstep_timeout_s) + " s: no longer waiting for it");
+          }
+        return;
+      }
+      Input in;
+      if (inbox_.pop(in, std::chrono::milliseconds(5))) handle(in, tick);
+    }
+  }
+  // The simulator waits for the controls (their motor command is the answer) and the referee
+  // (its ack); players answer their control, observers no one.
+  static bool waits_for(const Agent& a) { return a.role == kControl || a.role == kReferee; }
+
+  using Input = std::variant<msg::MotorCommand, msg::SimControl>;
+  void handle(const Input& in, uint64_t tick) {
+    if (auto* m = std::get_if<msg::MotorCommand>(&in)) on_motor(*m, tick);
+    else on_control(std::get<msg::SimControl>(in), tick);
+  }
+  void drain(uint64_t tick) {
+    Input in;
+    while (inbox_.try_pop(in)) handle(in, tick);
+  }
+
+  void on_motor(const msg::MotorCommand& m, uint64_t tick) {
+    drops_.received();
+    if (m.table_id() != o_.common.table_id) return drops_.drop("motor_command for table '" + m.table_id() + "', not served here");
+    if (m.side() > 1) return drops_.drop("motor_command side " + std::to_string(m.side()) + " (0 home, 1 away)");
+    for (int r = 0; r < 4; ++r)
+      for (const msg::AxisDrive* a : {&m.rods()[r].lateral(), &m.rods()[r].rotary()})
+        if (!a->hold() && !(std::isfinite(a->u()) && std::abs(a->u()) <= 1.0f))
+          return drops_.drop("motor_command power " + std::to_string(a->u()) + " is not in [-1, 1]");
+    for (int r = 0; r < 4; ++r) {
+      auto axis = [](const msg::AxisDrive& a) {
+        return a.hold() ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u());
+      };
+      commands_[m.side() * 4 + r] = {axis(m.rods()[r].lateral()), axis(m.rods()[r].rotary())};
+    }
+    last_motor_time_[m.side()] = state_.time_s;
+    for (auto& [id, a] : agents_)
+      if (a.role == kControl && a.side == m.side()) a.answered_tick = m.tick(), a.lost = false;
+    (void)tick;
+  }
+
+  void on_control(const msg::SimControl& c, uint64_t tick) {
+    drops_.received();
+    if (c.table_id() != o_.common.table_id) return drops_.drop("sim_control for table '" + c.table_id() + "', not served here");
+    if (c.kind() == 1) {
+      agents_.erase(c.agent_id());
+      return;
+    }
+    if (c.role() > kObserver) return drops_.drop("sim_control role " + std::to_string(c.role()));
+    // Any message of an agent registers it (the topic keeps only each agent's last message).
+    auto [it, fresh] = agents_.try_emplace(c.agent_id(), Agent{c.role(), c.side(), std::max<uint32_t>(1, c.period_ticks())});
+    Agent& a = it->second;
+    if (fresh) service::log(kName, "agent " + c.agent_id() + " registered");
+    if (c.kind() == 3) paused_ = true;
+    if (c.kind() == 4) paused_ = false;
+    if (c.kind() != 2) return;
+    // An ack of a tick this simulator did not publish (a previous run's) is stale.
+    if (c.tick() > tick) return drops_.drop("sim_control ack of tick " + std::to_string(c.tick()) + " > current " + std::to_string(tick));
+    if (a.answered_tick != UINT64_MAX && c.tick() <= a.answered_tick && a.answered_tick <= tick) return;
+    a.answered_tick = c.tick();
+    a.lost = false;
+    if (c.action() == 1) {
+      const double r = model_.ball_radius_m;
+      if (!(std::isfinite(c.x_m()) && std::isfinite(c.y_m()) && std::isfinite(c.vx_mps()) && std::isfinite(c.vy_mps())) ||
+          std::abs(c.x_m()) > model_.half_length_m - r || std::abs(c.y_m()) > model_.half_width_m - r ||
+          std::hypot(c.vx_mps(), c.vy_mps()) > 20.0)
+        return drops_.drop("place_ball outside the field or faster than 20 m/s");
+      sim2d::place_ball(state_, c.x_m(), c.y_m(), c.vx_mps(), c.vy_mps());
+    } else if (c.action() == 2) {
+      state_.ball.in_play = false;
+    }
+  }
+
+  void advance() {
+    // A motor driver's own watchdog: a side whose control went silent holds its rods.
+    for (int side = 0; side < 2; ++side)
+      if (state_.time_s - last_motor_time_[side] > o_.motor_watchdog_s)
+        for (int r = 0; r < 4; ++r)
+          commands_[side * 4 + r] = {sim2d::AxisCommand::hold_position(), sim2d::AxisCommand::hold_position()};
+    for (int i = 0; i < o_.common.tick_steps; ++i) sim2d::step(model_, state_, commands_, &events_);
+  }
+
+  void publish_diagnostics(uint64_t tick, double wall_s) {
+    msg::Diagnostics d;
+    d.table_id(o_.common.table_id);
+    d.process(kName);
+    d.time_s(state_.time_s);
+    d.received(drops_.received_count());
+    d.dropped(drops_.dropped_count());
+    d.last_drop_reason(drops_.last_reason());
+    d.rate_hz(wall_s > 0 ? tick / wall_s : 0);
+    diagnostics_writer_.write(d);
+  }
+
+  Options o_;
+  sim2d::TableModel model_;
+  sim2d::TableState state_;
+  sim2d::MotorCommands commands_;
+  std::vector<sim2d::Event> events_;
+  double last_motor_time_[2] = {-1e9, -1e9};
+  std::map<std::string, Agent> agents_;
+  bool paused_ = false;
+  bus::Participant participant_;
+  bus::Writer<msg::TableState, msg::TableStatePubSubType> state_writer_;
+  bus::Writer<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_writer_;
+  bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
+  bus::Mailbox<Input> inbox_;  // motor commands and sim_control, in arrival order
+  bus::Reader<msg::MotorCommand, msg::MotorCommandPubSubType> motor_reader_;
+  bus::Reader<msg::SimControl, msg::SimControlPubSubType> control_reader_;
+  service::DropCounter drops_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"foos-sim: the simulated table on DDS"};
+  Options o;
+  service::add_common_options(app, o.common);
+  app.add_option("--clock", o.clock, "lockstep (as fast as the slowest agent) or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  app.add_option("--lockstep-timeout-s", o.lockstep_timeout_s, "wall time an agent may take to answer a tick")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--motor-watchdog-s", o.motor_watchdog_s, "a side's rods hold after this long without motor commands")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--duration-s", o.duration_s, "stop after this much simulated time (0: never)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--serve", o.serve_at_start, "put a ball in play at the start (else the referee serves)");
+  return service::run_service(kName, argc, argv, app, [&] { return Simulator(o).run(); });
+}
