@@ -67,6 +67,8 @@ class SideControl {
         if (Clock::now() - last_diag > std::chrono::seconds(1)) register_with_sim(), last_diag = Clock::now();
         continue;
       }
+      // Behind (e.g. started after the simulator): only the newest tick is worth answering.
+      for (msg::RodFeedback newer; feedback_.try_pop(newer);) fb = std::move(newer);
       if (fb.table_id() != o_.common.table_id) {
         drops_.drop("rod_feedback for table '" + fb.table_id() + "', not served here");
         continue;

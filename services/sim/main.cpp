@@ -35,6 +35,7 @@ struct Options {
   double motor_watchdog_s = 0.05;
   double duration_s = 0;  // 0: until stopped
   bool serve_at_start = false;
+  int wait_agents = 0;  // lockstep: do not start before this many controls/referees registered
 };
 
 class Simulator {
@@ -61,6 +62,7 @@ class Simulator {
     service::log(kName, "table " + o_.common.table_id + ", " + o_.clock + " clock, tick " +
                             std::to_string(o_.common.tick_steps) + " ms");
     const auto tick_period = std::chrono::duration<double>(o_.common.tick_steps * model_.step_s);
+    wait_for_registrations();
     const auto t0 = Clock::now();
     auto last_diag = Clock::now();
     uint64_t tick = 0;
@@ -97,6 +99,20 @@ class Simulator {
     feedback_writer_.write(service::feedback_msg(o_.common.table_id, tick, state_));
     state_writer_.write(service::to_msg(o_.common.table_id, tick, state_, events_));
     events_.clear();
+  }
+
+  void wait_for_registrations() {
+    auto waited = [&] {
+      int n = 0;
+      for (const auto& [id, a] : agents_) n += waits_for(a);
+      return n;
+    };
+    if (waited() >= o_.wait_agents) return;
+    service::log(kName, "waiting for " + std::to_string(o_.wait_agents) + " agents to register");
+    while (waited() < o_.wait_agents && !bus::Shutdown::requested()) {
+      Input in;
+      if (inbox_.pop(in, std::chrono::milliseconds(50))) handle(in, 0);
+    }
   }
 
   // Lockstep: every registered agent that answers this tick must have; one that stays silent
@@ -246,6 +262,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--duration-s", o.duration_s, "stop after this much simulated time (0: never)")->check(CLI::NonNegativeNumber);
+  app.add_option("--wait-agents", o.wait_agents, "start once this many controls and referees registered")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--serve", o.serve_at_start, "put a ball in play at the start (else the referee serves)");
   return service::run_service(kName, argc, argv, app, [&] { return Simulator(o).run(); });
 }

@@ -1,0 +1,202 @@
+// foos-sim and foos-control as real processes on real DDS (loopback, a private domain per test):
+// bad input is dropped, counted and never obeyed; tables sharing a domain stay apart; a killed
+// control's rods hold within the watchdog time.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include "child_process.h"
+#include "foos/bus/bus.h"
+#include "foos/service/convert.h"
+
+namespace foos {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::ChildProcess;
+using testing::bin;
+using testing::eventually;
+
+// The test's own view of the bus: the last table state per table, the last diagnostics per
+// process, and writers for what agents send.
+class Bus {
+ public:
+  bus::Participant p{"test"};
+  std::mutex mutex;
+  std::map<std::string, msg::TableState> states;
+  std::map<std::string, msg::Diagnostics> diagnostics;
+  std::vector<msg::TableState> history;  // of table "t1"
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader{p, bus::kTableStateTopic, [this](msg::TableState&& m) {
+    std::lock_guard l(mutex);
+    if (m.table_id() == "t1") history.push_back(m);
+    states[m.table_id()] = std::move(m);
+  }};
+  bus::Reader<msg::Diagnostics, msg::DiagnosticsPubSubType> diag_reader{p, bus::kDiagnosticsTopic, [this](msg::Diagnostics&& m) {
+    std::lock_guard l(mutex);
+    diagnostics[m.process() + "@" + m.table_id()] = std::move(m);
+  }};
+  bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> motor{p, bus::kMotorCommandTopic};
+  bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> home_commands{p, bus::rod_command_topic(0)};
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> sim_control{p, bus::kSimControlTopic};
+
+  std::optional<msg::TableState> state(const std::string& table) {
+    std::lock_guard l(mutex);
+    auto it = states.find(table);
+    if (it == states.end()) return std::nullopt;
+    return it->second;
+  }
+  uint64_t dropped(const std::string& process_at_table) {
+    std::lock_guard l(mutex);
+    auto it = diagnostics.find(process_at_table);
+    return it == diagnostics.end() ? 0 : it->second.dropped();
+  }
+};
+
+msg::MotorCommand motor(const std::string& table, int side, float lateral_u, int rod = 3) {
+  msg::MotorCommand m;
+  m.table_id(table);
+  m.side(static_cast<uint8_t>(side));
+  for (auto& r : m.rods()) {
+    r.lateral().hold(true);
+    r.rotary().hold(true);
+  }
+  m.rods()[rod].lateral().hold(false);
+  m.rods()[rod].lateral().u(lateral_u);
+  return m;
+}
+
+msg::RodCommands rod_command(const std::string& table, int role, int mode, double lateral, double rotary = 0, uint64_t tick = 0) {
+  msg::RodCommands m;
+  m.table_id(table);
+  m.agent_id("test-player");
+  m.tick(tick);
+  msg::RodCommand c;
+  c.role(static_cast<uint8_t>(role));
+  c.mode(static_cast<uint8_t>(mode));
+  c.lateral(lateral);
+  c.rotary(rotary);
+  m.rods().push_back(c);
+  return m;
+}
+
+class Services : public ::testing::Test {
+ protected:
+  void SetUp() override { testing::use_private_domain(::testing::UnitTest::GetInstance()->random_seed() + line_); }
+  int line_ = __LINE__;
+  std::string log(const std::string& name) { return ::testing::TempDir() + name + ".log"; }
+};
+
+TEST_F(Services, BadMotorCommandsAreDroppedCountedAndNeverObeyed) {
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"}, log("sim_bad_motor"));
+  Bus b;
+  ASSERT_TRUE(eventually([&] { return b.state("t1").has_value(); })) << sim.output();
+  ASSERT_TRUE(b.motor.wait_for_readers(1, 5000ms));
+  const float nan = std::nanf(""), inf = INFINITY;
+  b.motor.write(motor("t1", 0, nan));
+  b.motor.write(motor("t1", 0, inf));
+  b.motor.write(motor("t1", 0, 1.5f));
+  b.motor.write(motor("t1", 7, 0.5f));
+  b.motor.write(motor("elsewhere", 0, 0.5f));
+  // Five bad samples: five drops in the simulator's diagnostics (published once a second).
+  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t1") == 5; }, 5s)) << b.dropped("foos-sim@t1");
+  const msg::TableState s = *b.state("t1");
+  for (const auto& rod : s.rods()) EXPECT_EQ(rod.lateral().position(), 0.0);
+  EXPECT_TRUE(sim.running());
+  sim.kill(SIGTERM);
+  EXPECT_EQ(sim.wait(), 0) << sim.output();
+  EXPECT_NE(sim.output().find("dropped 5 commands"), std::string::npos) << sim.output();
+}
+
+TEST_F(Services, BadRodCommandsAreDroppedByControlAndGoodOnesObeyed) {
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"}, log("sim_bad_rod"));
+  ChildProcess control({bin("foos-control"), "--table-id", "t1", "--side", "home"}, log("control_bad_rod"));
+  Bus b;
+  ASSERT_TRUE(eventually([&] { return b.state("t1").has_value(); })) << sim.output();
+  ASSERT_TRUE(b.home_commands.wait_for_readers(1, 5000ms)) << control.output();
+  b.home_commands.write(rod_command("t1", 7, 1, 0.5));                // no such rod
+  b.home_commands.write(rod_command("t1", 3, 9, 0.5));                // no such mode
+  b.home_commands.write(rod_command("t1", 3, 1, std::nan("")));       // power NaN
+  b.home_commands.write(rod_command("t1", 3, 2, 2.0));                // discrete 2
+  b.home_commands.write(rod_command("t1", 3, 3, 1.5, 0.0));           // target beyond travel
+  b.home_commands.write(rod_command("other", 3, 1, 0.5));             // another table
+  EXPECT_TRUE(eventually([&] { return b.dropped("foos-control.home@t1") == 6; }, 5s))
+      << b.dropped("foos-control.home@t1") << "\n" << control.output();
+  const double x0 = b.state("t1")->rods()[3].lateral().position();
+  EXPECT_EQ(x0, 0.0);
+  // A good one moves the attack rod (0.3 of 3.5 m/s for 0.1 s: ~0.1 m, travel-limited).
+  for (int i = 0; i < 10; ++i) b.home_commands.write(rod_command("t1", 3, 1, 0.3)), std::this_thread::sleep_for(10ms);
+  EXPECT_TRUE(eventually([&] { return b.state("t1")->rods()[3].lateral().position() > 0.02; }, 3s));
+  control.kill(SIGTERM);
+  EXPECT_EQ(control.wait(), 0) << control.output();
+}
+
+TEST_F(Services, TwoTablesInOneDomainDoNotSeeEachOthersCommands) {
+  ChildProcess a({bin("foos-sim"), "--table-id", "t-a", "--clock", "realtime"}, log("sim_a"));
+  ChildProcess c({bin("foos-sim"), "--table-id", "t-b", "--clock", "realtime"}, log("sim_b"));
+  Bus b;
+  ASSERT_TRUE(eventually([&] { return b.state("t-a").has_value() && b.state("t-b").has_value(); }));
+  ASSERT_TRUE(b.motor.wait_for_readers(2, 5000ms));
+  for (int i = 0; i < 30; ++i) b.motor.write(motor("t-a", 0, 0.5f)), std::this_thread::sleep_for(10ms);
+  EXPECT_TRUE(eventually([&] { return b.state("t-a")->rods()[3].lateral().position() > 0.02; }, 3s));
+  EXPECT_EQ(b.state("t-b")->rods()[3].lateral().position(), 0.0);
+  // t-b counted t-a's commands as not its own.
+  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t-b") >= 30; }, 3s)) << b.dropped("foos-sim@t-b");
+}
+
+TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "lockstep", "--lockstep-timeout-s", "0.5", "--wait-agents", "2"}, log("sim_kill"));
+  ChildProcess home({bin("foos-control"), "--table-id", "t1", "--side", "home"}, log("control_kill_home"));
+  ChildProcess away({bin("foos-control"), "--table-id", "t1", "--side", "away"}, log("control_kill_away"));
+  Bus b;
+  ASSERT_TRUE(b.home_commands.wait_for_readers(1, 5000ms));
+  // A lockstep player for home: it answers every 4th tick, sliding the attack rod back and forth
+  // (0.35 m/s for 0.2 s each way: well inside the travel, so the rod never holds on its own).
+  msg::SimControl reg;
+  reg.table_id("t1");
+  reg.agent_id("test-player");
+  reg.kind(0);
+  reg.role(1);
+  reg.side(0);
+  reg.period_ticks(4);
+  b.sim_control.write(reg);
+  std::atomic<bool> stop{false};
+  std::thread player([&] {
+    uint64_t answered = UINT64_MAX;
+    while (!stop) {
+      auto s = b.state("t1");
+      if (s && s->tick() % 4 == 0 && s->tick() != answered) {
+        answered = s->tick();
+        b.home_commands.write(rod_command("t1", 3, 1, (s->tick() / 40) % 2 ? 0.1 : -0.1, 0, s->tick()));
+      }
+      std::this_thread::sleep_for(50us);
+    }
+  });
+  // Let the match run 2 s of table time with the rod moving, then kill the home control.
+  ASSERT_TRUE(eventually([&] { auto s = b.state("t1"); return s && s->time_s() > 2.0; }, 20s)) << sim.output();
+  ASSERT_FALSE(b.state("t1")->rods()[3].lateral().holding());
+  home.kill(SIGKILL);
+  home.wait();
+  ASSERT_TRUE(eventually([&] { auto s = b.state("t1"); return s && s->rods()[3].lateral().holding() && s->rods()[3].lateral().velocity() == 0; }, 10s));
+  stop = true;
+  player.join();
+  // In table time: from the last state with the rod driven to the first with it holding.
+  std::lock_guard l(b.mutex);
+  double last_driven = 0, first_held = 0;
+  for (const auto& s : b.history)
+    if (!s.rods()[3].lateral().holding()) last_driven = s.time_s();
+  for (const auto& s : b.history)
+    if (s.rods()[3].lateral().holding() && s.time_s() > last_driven) {
+      first_held = s.time_s();
+      break;
+    }
+  // The simulator's motor watchdog (0.05 s) plus the actuation latency (0.01 s) and a tick.
+  EXPECT_GT(first_held, 2.0);
+  EXPECT_LE(first_held - last_driven, 0.05 + 0.01 + 0.005 + 1e-9) << first_held << " " << last_driven;
+  EXPECT_TRUE(sim.running()) << "the simulator must go on without the dead control";
+}
+
+}  // namespace
+}  // namespace foos
