@@ -2,7 +2,9 @@
 // takes motor_command and sim_control. Two clocks (SPEC.md): realtime paces ticks to the wall
 // clock; lockstep publishes tick k, waits until every registered agent answered tick k, then
 // steps, so no agent ever misses a tick and the run goes as fast as the slowest participant.
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <thread>
@@ -86,7 +88,9 @@ class Simulator {
       }
       if (o_.duration_s > 0 && state_.time_s >= o_.duration_s - 1e-9) break;
     }
-    publish_diagnostics(tick, std::chrono::duration<double>(Clock::now() - t0).count());
+    const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    publish_diagnostics(tick, wall_s);
+    if (lockstep) log_lockstep_stats(tick, wall_s);
     service::log(kName, "stopped at t = " + std::to_string(state_.time_s) + " s after " +
                             std::to_string(tick) + " ticks; dropped " +
                             std::to_string(drops_.dropped_count()) + " commands");
@@ -118,6 +122,16 @@ class Simulator {
   // Lockstep: every registered agent that answers this tick must have; one that stays silent
   // for lockstep_timeout_s is marked lost (logged) so a crashed agent cannot stall the table.
   void wait_for_answers(uint64_t tick) {
+    const auto started = Clock::now();
+    struct Record {
+      Simulator* self;
+      uint64_t tick;
+      Clock::time_point started;
+      ~Record() {
+        const double us = std::chrono::duration<double, std::micro>(Clock::now() - started).count();
+        (tick % self->o_.common.decision_ticks == 0 ? self->decision_waits_us_ : self->tick_waits_us_).push_back(us);
+      }
+    } record{this, tick, started};
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(o_.lockstep_timeout_s));
     for (;;) {
@@ -216,6 +230,24 @@ class Simulator {
     for (int i = 0; i < o_.common.tick_steps; ++i) sim2d::step(model_, state_, commands_, &events_);
   }
 
+  // What lockstep cost: the wall time from publishing a tick to its last answer, on decision
+  // ticks (sim -> players -> controls -> sim) and on the others (sim -> controls -> sim).
+  void log_lockstep_stats(uint64_t ticks, double wall_s) {
+    auto pct = [](std::vector<double> v, double q) {
+      if (v.empty()) return 0.0;
+      std::sort(v.begin(), v.end());
+      return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
+    };
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "lockstep: %.0f ticks/s, %.0f decision ticks/s; wait per decision tick median %.1f us "
+                  "p99 %.1f us (n %zu); per other tick median %.1f us p99 %.1f us (n %zu)",
+                  ticks / wall_s, ticks / wall_s / o_.common.decision_ticks, pct(decision_waits_us_, 0.5),
+                  pct(decision_waits_us_, 0.99), decision_waits_us_.size(), pct(tick_waits_us_, 0.5),
+                  pct(tick_waits_us_, 0.99), tick_waits_us_.size());
+    service::log(kName, line);
+  }
+
   void publish_diagnostics(uint64_t tick, double wall_s) {
     msg::Diagnostics d;
     d.table_id(o_.common.table_id);
@@ -235,6 +267,7 @@ class Simulator {
   std::vector<sim2d::Event> events_;
   double last_motor_time_[2] = {-1e9, -1e9};
   std::map<std::string, Agent> agents_;
+  std::vector<double> decision_waits_us_, tick_waits_us_;
   bool paused_ = false;
   bus::Participant participant_;
   bus::Writer<msg::TableState, msg::TableStatePubSubType> state_writer_;

@@ -37,6 +37,8 @@ TopicQos topic_qos(const std::string& topic) {
   if (topic == "foos/ball") return {true, false, 16};
   if (topic == "foos/diagnostics") return {true, true, 1};
   if (topic == "foos/camera_frame") return {false, false, 4};
+  // The transport benchmark's ping-pong: like a command, reliable with a short history.
+  if (topic == "foos/bench/ping" || topic == "foos/bench/pong") return {true, false, 16};
   throw std::invalid_argument("no QoS is defined for topic " + topic);
 }
 
