@@ -1,0 +1,19 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- Several hosts without multicast (a real table: the vision PC, the motor PC, a learner):
+     every participant is told its peers' addresses. Edit the addresses, then start each
+     process with FASTDDS_DEFAULT_PROFILES_FILE pointing here. -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <participant profile_name="foos_multihost" is_default_profile="true">
+      <rtps>
+        <builtin>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+            <locator><udpv4><address>192.0.2.10</address></udpv4></locator>  <!-- table PC -->
+            <locator><udpv4><address>192.0.2.11</address></udpv4></locator>  <!-- learner PC -->
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
