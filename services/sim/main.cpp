@@ -99,9 +99,17 @@ class Simulator {
 
  private:
   void publish(uint64_t tick) {
-    // Feedback first: the controls, on the critical path of lockstep, need only that.
-    feedback_writer_.write(service::feedback_msg(o_.common.table_id, tick, state_));
-    state_writer_.write(service::to_msg(o_.common.table_id, tick, state_, events_));
+    // Whatever is on the critical path of lockstep first: on decision ticks the players need
+    // the table state, on the others the controls need only the feedback.
+    const msg::RodFeedback feedback = service::feedback_msg(o_.common.table_id, tick, state_);
+    const msg::TableState table = service::to_msg(o_.common.table_id, tick, state_, events_);
+    if (tick % o_.common.decision_ticks == 0) {
+      state_writer_.write(table);
+      feedback_writer_.write(feedback);
+    } else {
+      feedback_writer_.write(feedback);
+      state_writer_.write(table);
+    }
     events_.clear();
   }
 

@@ -78,19 +78,15 @@ int echo_player(const std::string& side_name) {
   bus::Participant p("bench-player." + side_name);
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> commands(p, bus::rod_command_topic(side));
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control(p, bus::kSimControlTopic);
-  bus::Mailbox<msg::TableState> states;
-  bus::Reader<msg::TableState, msg::TableStatePubSubType> reader(p, bus::kTableStateTopic,
-                                                                 [&](msg::TableState&& m) { states.push(std::move(m)); });
   msg::SimControl reg;
   reg.table_id("bench");
   reg.agent_id("bench-player." + side_name);
   reg.role(1);
   reg.side(static_cast<uint8_t>(side));
-  reg.period_ticks(4);
-  control.write(reg);
-  msg::TableState s;
-  while (!bus::Shutdown::requested()) {
-    if (!states.pop(s, 100ms) || s.tick() % 4 != 0) continue;
+  reg.period_ticks(2);
+  // Answers on the reader's thread, as foos-opponent does.
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> reader(p, bus::kTableStateTopic, [&](msg::TableState&& s) {
+    if (s.tick() % 2 != 0) return;
     msg::RodCommands c;
     c.table_id("bench");
     c.agent_id(reg.agent_id());
@@ -103,6 +99,9 @@ int echo_player(const std::string& side_name) {
       c.rods().push_back(service::encode(role, rc));
     }
     commands.write(c);
+  });
+  control.write(reg);
+  while (!bus::Shutdown::wait_for(100ms)) {
   }
   return 0;
 }
@@ -203,6 +202,6 @@ int main(int argc, char** argv) {
   std::printf("%-58s %12.0f %12s %10s\n", "lockstep decision ticks/s over DDS (2 controls, 2 players)", decisions, "", "");
   std::printf("%-58s %12.0f %12s %10.3f\n", "in-process decision ticks/s (20 physics steps each)", in_proc, "", decisions / in_proc);
   std::printf("%-58s %12.1f\n", "lockstep speed, x real time (50 Hz decisions)", decisions / 50.0);
-  std::printf("(%zu pings, %zu decision ticks, %zu control ticks; %d physics steps per control tick)\n", raw.n, dn, tn, 5);
+  std::printf("(%zu pings, %zu decision ticks, %zu control ticks; 10 physics steps per control tick)\n", raw.n, dn, tn);
   return 0;
 }

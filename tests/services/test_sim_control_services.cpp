@@ -152,7 +152,7 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
   ChildProcess away({bin("foos-control"), "--table-id", "t1", "--side", "away"}, log("control_kill_away"));
   Bus b;
   ASSERT_TRUE(b.home_commands.wait_for_readers(1, 5000ms));
-  // A lockstep player for home: it answers every 4th tick, sliding the attack rod back and forth
+  // A lockstep player for home: it answers every 2nd tick (each decision), sliding the attack rod back and forth
   // (0.35 m/s for 0.2 s each way: well inside the travel, so the rod never holds on its own).
   msg::SimControl reg;
   reg.table_id("t1");
@@ -160,16 +160,16 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
   reg.kind(0);
   reg.role(1);
   reg.side(0);
-  reg.period_ticks(4);
+  reg.period_ticks(2);
   b.sim_control.write(reg);
   std::atomic<bool> stop{false};
   std::thread player([&] {
     uint64_t answered = UINT64_MAX;
     while (!stop) {
       auto s = b.state("t1");
-      if (s && s->tick() % 4 == 0 && s->tick() != answered) {
+      if (s && s->tick() % 2 == 0 && s->tick() != answered) {
         answered = s->tick();
-        b.home_commands.write(rod_command("t1", 3, 1, (s->tick() / 40) % 2 ? 0.1 : -0.1, 0, s->tick()));
+        b.home_commands.write(rod_command("t1", 3, 1, (s->tick() / 20) % 2 ? 0.1 : -0.1, 0, s->tick()));
       }
       std::this_thread::sleep_for(50us);
     }
@@ -194,7 +194,7 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
     }
   // The simulator's motor watchdog (0.05 s) plus the actuation latency (0.01 s) and a tick.
   EXPECT_GT(first_held, 2.0);
-  EXPECT_LE(first_held - last_driven, 0.05 + 0.01 + 0.005 + 1e-9) << first_held << " " << last_driven;
+  EXPECT_LE(first_held - last_driven, 0.05 + 0.01 + 0.010 + 1e-9) << first_held << " " << last_driven;
   EXPECT_TRUE(sim.running()) << "the simulator must go on without the dead control";
 }
 

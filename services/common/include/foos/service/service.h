@@ -22,8 +22,10 @@ struct CommonOptions {
   std::string table_file;   // empty: the default table
   uint64_t seed = 0;        // mechanical-error draws; the simulator and agents must agree
   std::string dds_profile;  // empty: FASTDDS_DEFAULT_PROFILES_FILE or Fast DDS defaults
-  int tick_steps = 5;       // physics steps per lockstep tick (5 ms: a 200 Hz control loop)
-  int decision_ticks = 4;   // ticks per agent decision (20 ms, 50 Hz)
+  // Physics steps per lockstep tick: 10 ms, a 100 Hz control loop. Each tick is a DDS round
+  // trip in lockstep, so this sets how fast lockstep runs; the rods' PID settles well at it.
+  int tick_steps = 10;
+  int decision_ticks = 2;  // ticks per agent decision (20 ms, 50 Hz: Star-Kick's cycle)
 };
 void add_common_options(CLI::App& app, CommonOptions& options);
 // The model from the table file (or the default) and seed; a bad file throws ConfigError.
