@@ -232,6 +232,27 @@ void capture_or_bounce(const TableModel& m, TableState& s, std::vector<Event>* e
   }
 }
 
+// A kinematic foot wins against a wall in Box2D: a ball squeezed between the two is pushed
+// through. The walls are rigid, so put such a ball back on the field side and send it off the
+// wall as a wall bounce would.
+void keep_inside_walls(const TableModel& m, BallState& b) {
+  const double r = m.ball_radius_m, e = m.config.ball.wall_restitution;
+  const double y_max = m.half_width_m - r;
+  const bool in_mouth = std::abs(b.y_m) < m.goal_half_width_m;
+  auto push_back = [e](double& pos, double& vel, double limit) {
+    const double side = pos > 0 ? 1.0 : -1.0;
+    pos = side * limit;
+    if (vel * side > 0) vel = -e * vel;
+  };
+  if (std::abs(b.y_m) > y_max && std::abs(b.x_m) <= m.half_length_m) push_back(b.y_m, b.vy_mps, y_max);
+  if (!in_mouth && std::abs(b.x_m) > m.half_length_m - r) push_back(b.x_m, b.vx_mps, m.half_length_m - r);
+  if (in_mouth && std::abs(b.x_m) > m.half_length_m) {  // in a pocket
+    if (std::abs(b.y_m) > m.goal_half_width_m - r) push_back(b.y_m, b.vy_mps, m.goal_half_width_m - r);
+    if (std::abs(b.x_m) > m.half_length_m + m.goal_depth_m - r)
+      push_back(b.x_m, b.vx_mps, m.half_length_m + m.goal_depth_m - r);
+  }
+}
+
 // Whether the ball may touch a wall or a blocking figure during this step; when not, it flies
 // free and Box2D is not needed.
 bool contact_possible(const TableModel& m, const TableState& s, const RodStart* start, double dt) {
@@ -374,10 +395,11 @@ void step(const TableModel& m, TableState& s, const MotorCommands& commands,
         s.touching_mask = 0;
       }
       capture_or_bounce(m, s, events, t);
+      keep_inside_walls(m, s.ball);
     }
 
-    // A goal once the whole ball is past the line (it can only get there through the mouth).
-    if (std::abs(b.x_m) > m.half_length_m + m.ball_radius_m) {
+    // A goal once the whole ball is past the line, through the mouth.
+    if (std::abs(b.x_m) > m.half_length_m + m.ball_radius_m && std::abs(b.y_m) < m.goal_half_width_m) {
       const int scorer = b.x_m < 0 ? 1 : 0;
       ++s.score[scorer];
       emit(events, {EventType::Goal, t, -1, -1, scorer, std::hypot(b.vx_mps, b.vy_mps)});

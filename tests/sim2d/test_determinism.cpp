@@ -76,7 +76,7 @@ TEST(Determinism, GoldenHashOfABusyGame) {
   EXPECT_GT(g.event_counts[static_cast<int>(EventType::Goal)], 0);
   EXPECT_GT(g.event_counts[static_cast<int>(EventType::Bumper)], 10);
   // If you change the physics on purpose, update this hash and say why in the commit.
-  EXPECT_EQ(state_hash(g.state), 0xf5996de714f03d07ull) << std::hex << state_hash(g.state);
+  EXPECT_EQ(state_hash(g.state), 0xe6e0ae52ca2ebf97ull) << std::hex << state_hash(g.state);
 }
 
 TEST(Determinism, TwoRunsGiveTheSameBits) {

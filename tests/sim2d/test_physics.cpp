@@ -428,6 +428,27 @@ TEST_F(Table, SideFacesPushTheBallSideways) {
   EXPECT_LT(std::abs(state.ball.vx_mps), 0.1);
 }
 
+TEST_F(Table, FigureCannotPushTheBallThroughTheEndWall) {
+  // The home goalie swings backward at full speed into a ball lying against the end wall beside
+  // the goal mouth: the wall holds, no goal.
+  use(instant_drives());
+  raise_all_rods();
+  const int goalie = 0;  // x = -0.525, figures at -0.205, 0, +0.205
+  for (double y : {0.15, 0.2, 0.28, -0.2}) {
+    state = initial_state(model);
+    events.clear();
+    raise_all_rods();
+    place_rod(model, state, goalie, y - 0.205 * (y > 0 ? 1 : -1), 1.0);
+    place_ball(state, -model.half_length_m + model.ball_radius_m + 0.001, y);
+    commands[goalie].rotary = AxisCommand::power(-1.0);
+    double min_x = 0;
+    run(0.1, [&] { min_x = std::min(min_x, state.ball.x_m); });
+    EXPECT_EQ(count(EventType::Goal), 0) << "y = " << y;
+    EXPECT_GE(min_x, -model.half_length_m + model.ball_radius_m - 1e-3) << "y = " << y;
+    commands[goalie].rotary = AxisCommand::hold_position();
+  }
+}
+
 TEST_F(Table, StuckBallIsReportedWhenAtRestOutOfReach) {
   // Between the two midfield rods (x = 0 is 75 mm from each, beyond reach_x).
   EXPECT_FALSE(ball_reachable(model, 0.0, 0.0));
