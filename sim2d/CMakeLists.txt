@@ -11,6 +11,7 @@ add_library(foos_sim2d STATIC
   src/physics_world.cpp
   src/step.cpp
   src/batch.cpp
+  src/match.cpp
   src/render.cpp
 )
 target_include_directories(foos_sim2d PUBLIC include)

@@ -5,7 +5,11 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(foos
   main.cpp
   scenario_command.cpp
+  up_command.cpp
+  replay_command.cpp
+  render_command.cpp
 )
-target_link_libraries(foos PRIVATE foos_scenario CLI11::CLI11)
+target_link_libraries(foos PRIVATE foos_scenario foos_launcher CLI11::CLI11)
 target_compile_definitions(foos PRIVATE FOOS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(foos PRIVATE foos_recording foos_service)
 set_target_properties(foos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -5,7 +5,10 @@
 #include <vector>
 
 #include "command.h"
+#include "render_command.h"
+#include "replay_command.h"
 #include "scenario_command.h"
+#include "up_command.h"
 
 int main(int argc, char** argv) {
   using namespace foos::cli;
@@ -14,7 +17,12 @@ int main(int argc, char** argv) {
   // At most one, not exactly one: CLI11 would then call `foos bogus` a missing subcommand
   // instead of naming the word it did not expect.
   foos.require_subcommand(0, 1);
-  const std::vector<Command> commands = {add_scenario_command(foos)};
+  const std::vector<Command> commands = {
+      add_scenario_command(foos),
+      add_up_command(foos),
+      add_replay_command(foos),
+      add_render_command(foos),
+  };
   try {
     foos.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -37,7 +37,8 @@ struct Options {
   double motor_watchdog_s = 0.05;
   double duration_s = 0;  // 0: until stopped
   bool serve_at_start = false;
-  int wait_agents = 0;  // lockstep: do not start before this many controls/referees registered
+  int wait_agents = 0;   // lockstep: do not start before this many controls/referees registered
+  int wait_readers = 0;  // nor before this many table_state readers (players, recorder) matched
 };
 
 class Simulator {
@@ -119,9 +120,11 @@ class Simulator {
       for (const auto& [id, a] : agents_) n += waits_for(a);
       return n;
     };
-    if (waited() >= o_.wait_agents) return;
-    service::log(kName, "waiting for " + std::to_string(o_.wait_agents) + " agents to register");
-    while (waited() < o_.wait_agents && !bus::Shutdown::requested()) {
+    auto ready = [&] { return waited() >= o_.wait_agents && state_writer_.matched() >= o_.wait_readers; };
+    if (ready()) return;
+    service::log(kName, "waiting for " + std::to_string(o_.wait_agents) + " agents to register and " +
+                            std::to_string(o_.wait_readers) + " table_state readers");
+    while (!ready() && !bus::Shutdown::requested()) {
       Input in;
       if (inbox_.pop(in, std::chrono::milliseconds(50))) handle(in, 0);
     }
@@ -304,6 +307,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--duration-s", o.duration_s, "stop after this much simulated time (0: never)")->check(CLI::NonNegativeNumber);
   app.add_option("--wait-agents", o.wait_agents, "start once this many controls and referees registered")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--wait-readers", o.wait_readers, "start once this many table_state readers matched (observers)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--serve", o.serve_at_start, "put a ball in play at the start (else the referee serves)");
   return service::run_service(kName, argc, argv, app, [&] { return Simulator(o).run(); });

@@ -6,3 +6,7 @@ add_executable(test_control
 )
 target_link_libraries(test_control PRIVATE foos_control GTest::gtest_main)
 gtest_discover_tests(test_control)
+
+add_executable(test_players test_players.cpp)
+target_link_libraries(test_players PRIVATE foos_players GTest::gtest_main)
+gtest_discover_tests(test_players DISCOVERY_TIMEOUT 30)

@@ -65,6 +65,9 @@ dds::DataWriterQos writer_qos(const std::string& topic) {
   apply(t, q);
   // A full keep-all reader blocks the writer this long before the write fails.
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
+  // Heartbeats every 100 ms instead of 3 s: readers acknowledge (and recover losses) promptly,
+  // so a writer closing at the end of a run knows its last samples arrived.
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
   return q;
 }
 

@@ -1,0 +1,106 @@
+// Rule-based players, the common part: what a player sees (PlayerView), what it knows of the
+// table (PlayerGeometry), the interfaces of a one-rod policy and of a side's player, and the
+// side-frame conversions. Everything a player reads or writes is in its SIDE frame (SPEC.md):
+// its own goal at -x, attacking toward +x, so one player plays either side.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "foos/control/rod_command.h"
+#include "foos/sim2d/frames.h"
+#include "foos/sim2d/table_state.h"
+
+namespace foos::control {
+
+using sim2d::kRodsPerSide;
+using sim2d::Role;
+
+// Players decide at 50 Hz (Star-Kick's 20 ms cycle); the rod controllers run at 1 kHz.
+inline constexpr double kDecisionPeriod_s = 0.02;
+
+// One rod as a player knows it: nominal geometry from the table config (the mechanical errors
+// of the model are what a calibration does not know, so a player does not see them).
+struct RodGeometry {
+  double x_m = 0;       // rod axis, side frame
+  double travel_m = 0;  // ± centre to bumper
+  int figures = 0;
+  // Figure centres relative to the rod's lateral position, side frame, ascending.
+  std::array<double, sim2d::kMaxFiguresPerRod> figure_y_m{};
+};
+
+struct PlayerGeometry {
+  double half_length_m = 0, half_width_m = 0, goal_half_width_m = 0;
+  double ball_radius_m = 0;
+  double rolling_deceleration_mps2 = 0;  // the ball's constant slowing
+  double contact_depth_m = 0;            // ball centre below the rod axis: the kick's lever
+  double foot_length_m = 0;              // axis to toe
+  double foot_half_width_m = 0, foot_half_thickness_m = 0;
+  double block_angle_rad = 0;       // |angle| below which a foot blocks and kicks
+  double roll_under_angle_rad = 0;  // |angle| above which the ball rolls under a foot
+  double block_reach_x_m = 0;       // farthest ball centre from the axis a blocking foot hits
+  double lateral_speed_mps = 0;     // lateral motor at power 1
+  double angular_speed_radps = 0;   // rotary motor at power 1
+  double latency_s = 0;             // actuation latency
+  std::array<RodGeometry, kRodsPerSide> own, opponent;  // by role
+};
+// The table seen from `side`.
+PlayerGeometry player_geometry(const sim2d::TableModel& model, int side);
+
+struct BallEstimate {
+  bool visible = false;  // false: no ball in play (or the tracker lost it)
+  double x_m = 0, y_m = 0;
+  double vx_mps = 0, vy_mps = 0;
+};
+
+struct RodView {
+  double lateral_m = 0;  // rod position, 0 = centred
+  double angle_rad = 0;  // not wrapped; 0 hanging down, + swings the foot toward +x
+};
+
+// All a player may read, in its side frame. The ball will come from a tracker later, so a
+// player must not look at anything else of the table.
+struct PlayerView {
+  double time_s = 0;
+  BallEstimate ball;
+  std::array<RodView, kRodsPerSide> own;       // by role
+  std::array<RodView, kRodsPerSide> opponent;  // the opponent's rods by their role
+};
+
+// Ground truth: the ball as the simulator has it, the rods' encoders.
+PlayerView view_of(const sim2d::TableModel& model, const sim2d::TableState& state, int side);
+
+// A side-frame command to the table frame of the controller and the motors: lateral and
+// rotary values (power, discrete, targets) and every primitive's u change sign for the away
+// side; hold is hold. Its own inverse.
+RodCommand command_to_table_frame(int side, const RodCommand& side_command);
+
+// A target-mode command: lateral in [-1, 1] of the travel, angle in rad (side frame).
+RodCommand target_command(double lateral_fraction, double angle_rad);
+
+// One rod's policy (the paper-001 opponents). Seeded: reset(seed) then the same views give the
+// same commands.
+class RodPolicy {
+ public:
+  virtual ~RodPolicy() = default;
+  virtual void reset(uint64_t seed) = 0;
+  // Called every kDecisionPeriod_s with the newest view; the command is for this policy's rod.
+  virtual RodCommand decide(const PlayerView& view) = 0;
+  // Where the rod should start an episode (fraction of travel), drawn by reset(); an episode
+  // set-up may place_rod there ("initialised at a random position", paper 001).
+  virtual double start_lateral() const { return 0.0; }
+  virtual std::string name() const = 0;
+};
+
+// A whole side: one command per own rod, by role.
+class Player {
+ public:
+  virtual ~Player() = default;
+  virtual void reset(uint64_t seed) = 0;
+  // Called every kDecisionPeriod_s of table time.
+  virtual std::array<RodCommand, kRodsPerSide> decide(const PlayerView& view) = 0;
+  virtual std::string name() const = 0;
+};
+
+}  // namespace foos::control

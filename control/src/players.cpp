@@ -1,0 +1,106 @@
+#include "foos/control/players.h"
+
+#include <algorithm>
+
+namespace foos::control {
+
+namespace {
+
+using sim2d::rod_of;
+using sim2d::rod_value_to_side_frame;
+using sim2d::rod_value_to_table_frame;
+
+RodGeometry rod_geometry(const sim2d::TableModel& model, int rod, int side) {
+  const sim2d::RodConfig& rc = model.config.rods[rod];
+  RodGeometry g;
+  g.x_m = sim2d::to_side_frame(side, {rc.x_m, 0}).x;
+  g.travel_m = rc.travel_m;
+  g.figures = rc.figures;
+  for (int k = 0; k < rc.figures; ++k)
+    g.figure_y_m[k] = rod_value_to_side_frame(side, (k - (rc.figures - 1) / 2.0) * rc.spacing_m);
+  std::sort(g.figure_y_m.begin(), g.figure_y_m.begin() + g.figures);
+  return g;
+}
+
+AxisPrimitives mirrored(int side, AxisPrimitives p) {
+  for (Primitive& step : p.steps) step.u = rod_value_to_table_frame(side, step.u);
+  return p;
+}
+
+}  // namespace
+
+PlayerGeometry player_geometry(const sim2d::TableModel& m, int side) {
+  PlayerGeometry g;
+  g.half_length_m = m.half_length_m;
+  g.half_width_m = m.half_width_m;
+  g.goal_half_width_m = m.goal_half_width_m;
+  g.ball_radius_m = m.ball_radius_m;
+  g.rolling_deceleration_mps2 = m.config.ball.rolling_deceleration_mps2;
+  g.contact_depth_m = m.contact_depth_m;
+  g.foot_length_m = m.foot_length_m;
+  g.foot_half_width_m = m.foot_half_width_m;
+  g.foot_half_thickness_m = m.foot_half_thickness_m;
+  g.block_angle_rad = m.block_angle_rad;
+  g.roll_under_angle_rad = m.roll_under_angle_rad;
+  g.block_reach_x_m = m.block_reach_x_m;
+  const int own_goalie = rod_of(side, Role::Goalie);
+  g.lateral_speed_mps = m.rods[own_goalie].lateral.max_speed;
+  g.angular_speed_radps = m.rods[own_goalie].rotary.max_speed;
+  g.latency_s = m.rods[own_goalie].rotary.latency_steps * m.step_s;
+  for (int role = 0; role < kRodsPerSide; ++role) {
+    g.own[role] = rod_geometry(m, rod_of(side, static_cast<Role>(role)), side);
+    g.opponent[role] = rod_geometry(m, rod_of(1 - side, static_cast<Role>(role)), side);
+  }
+  return g;
+}
+
+PlayerView view_of(const sim2d::TableModel& /*model*/, const sim2d::TableState& state, int side) {
+  PlayerView v;
+  v.time_s = state.time_s;
+  const sim2d::BallState& b = state.ball;
+  v.ball.visible = b.in_play;
+  if (b.in_play) {
+    const sim2d::Vec2 p = sim2d::to_side_frame(side, {b.x_m, b.y_m});
+    const sim2d::Vec2 vel = sim2d::to_side_frame(side, {b.vx_mps, b.vy_mps});
+    v.ball = {true, p.x, p.y, vel.x, vel.y};
+  }
+  for (int role = 0; role < kRodsPerSide; ++role) {
+    for (int which = 0; which < 2; ++which) {
+      const sim2d::RodState& r =
+          state.rods[rod_of(which == 0 ? side : 1 - side, static_cast<Role>(role))];
+      RodView& out = which == 0 ? v.own[role] : v.opponent[role];
+      out.lateral_m = rod_value_to_side_frame(side, r.lateral.position);
+      out.angle_rad = rod_value_to_side_frame(side, r.rotary.position);
+    }
+  }
+  return v;
+}
+
+RodCommand command_to_table_frame(int side, const RodCommand& c) {
+  RodCommand t = c;
+  switch (c.mode) {
+    case Mode::Hold:
+      break;
+    case Mode::Power:
+    case Mode::Discrete:
+    case Mode::Target:
+      t.lateral = rod_value_to_table_frame(side, c.lateral);
+      t.rotary = rod_value_to_table_frame(side, c.rotary);
+      break;
+    case Mode::Primitives:
+      t.lateral_primitives = mirrored(side, c.lateral_primitives);
+      t.rotary_primitives = mirrored(side, c.rotary_primitives);
+      break;
+  }
+  return t;
+}
+
+RodCommand target_command(double lateral_fraction, double angle_rad) {
+  RodCommand c;
+  c.mode = Mode::Target;
+  c.lateral = std::clamp(lateral_fraction, -1.0, 1.0);
+  c.rotary = angle_rad;
+  return c;
+}
+
+}  // namespace foos::control

@@ -1,0 +1,65 @@
+# The simulated match of deploy/clusters/match.yaml as containers, one per process, with the same
+# flags and defaults (tests/launcher/test_deploy.cpp holds the two together):
+#   docker-compose -f deploy/docker-compose.yml up --build --exit-code-from referee
+# --exit-code-from ends the run when the referee ends, as the cluster's main process does.
+# Change a default from the shell: CLOCK=realtime TABLE_ID=table-2 docker-compose ... (the same
+# names as the cluster's vars; DDS_PROFILE is a path inside the image, /foos/deploy/dds/...).
+# Host network and host IPC: Fast DDS finds its peers as on one machine and uses shared memory.
+version: "3.8"
+
+x-foos: &foos
+  image: foos:latest
+  build:
+    context: ..
+    dockerfile: deploy/Dockerfile
+  network_mode: host
+  ipc: host
+  init: true  # a tiny init as PID 1 passes SIGTERM on and reaps
+  working_dir: /foos
+  environment:
+    FASTDDS_DEFAULT_PROFILES_FILE: "${DDS_PROFILE:-/foos/deploy/dds/localhost.xml}"
+
+services:
+  sim:
+    <<: *foos
+    command: ["foos-sim", "--table-id", "${TABLE_ID:-table-1}", "--clock", "${CLOCK:-lockstep}",
+              "--wait-agents", "3", "--wait-readers", "4"]
+
+  recorder:
+    <<: *foos
+    command: ["foos-recorder", "--table-id", "${TABLE_ID:-table-1}",
+              "--out", "out/match-${TABLE_ID:-table-1}.rec"]
+    volumes:
+      - "${OUT:-../out}:/foos/out"  # the recording lands in the repository's out/
+
+  control-home:
+    <<: *foos
+    command: ["foos-control", "--table-id", "${TABLE_ID:-table-1}", "--side", "home"]
+    depends_on: [sim]
+
+  control-away:
+    <<: *foos
+    command: ["foos-control", "--table-id", "${TABLE_ID:-table-1}", "--side", "away"]
+    depends_on: [sim]
+
+  player-home:
+    <<: *foos
+    command: ["foos-opponent", "--table-id", "${TABLE_ID:-table-1}", "--side", "home",
+              "--player", "classic", "--skill", "${HOME_SKILL:-strong}"]
+    depends_on: [control-home]
+
+  player-away:
+    <<: *foos
+    command: ["foos-opponent", "--table-id", "${TABLE_ID:-table-1}", "--side", "away",
+              "--player", "classic", "--skill", "${AWAY_SKILL:-weak}"]
+    depends_on: [control-away]
+
+  referee:
+    <<: *foos
+    command: ["foos-referee", "--table-id", "${TABLE_ID:-table-1}",
+              "--first-to", "${FIRST_TO:-5}", "--time-limit-s", "${TIME_LIMIT_S:-300}",
+              "--state-file", "out/referee-${TABLE_ID:-table-1}.state"]
+    depends_on: [sim, player-home, player-away]
+    restart: on-failure
+    volumes:
+      - "${OUT:-../out}:/foos/out"  # its state file survives a restart of the container

@@ -1,0 +1,323 @@
+// foos-recorder against real processes: foos-sim, two foos-control and the recorder on a DDS
+// domain of their own; then `foos render` and `foos replay` on what it recorded.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "foos/recording/recording.h"
+
+extern char** environ;
+
+using namespace foos;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+const std::string kBin = FOOS_BIN_DIR;
+// Above the domains tests/services draws at random (10-209) and bench_bus's (150-199), and
+// within what Fast DDS's default port mapping allows (232).
+constexpr int kDomain = 221;
+
+// A child process with its output in a file; killed in the destructor if still running, so a
+// failed assertion does not leave processes behind.
+class Child {
+ public:
+  Child(const std::vector<std::string>& args, const fs::path& log) : log_(log) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) {
+      pid_ = -1;
+      ADD_FAILURE() << "cannot start " << args[0] << ": " << std::strerror(rc);
+    }
+  }
+  ~Child() {
+    if (running()) {
+      ::kill(pid_, SIGKILL);
+      wait(std::chrono::seconds(5));
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  bool running() const { return pid_ > 0 && !status_; }
+  void signal(int sig) const {
+    if (running()) ::kill(pid_, sig);
+  }
+  // The exit status (or 128 + signal); nullopt when it did not end in `timeout`.
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (running()) {
+      int st = 0;
+      const pid_t r = ::waitpid(pid_, &st, WNOHANG);
+      if (r == pid_)
+        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      else if (Clock::now() > deadline)
+        return std::nullopt;
+      else
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return status_;
+  }
+  std::string output() const {
+    std::ifstream in(log_);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+ private:
+  fs::path log_;
+  pid_t pid_ = -1;
+  std::optional<int> status_;
+};
+
+struct Recorded {
+  std::map<std::string, uint64_t> per_topic;
+  std::vector<uint64_t> table_state_ticks;
+  double last_unix_s = 0;
+  double last_time_s = 0;  // simulated, of the last table_state
+  bool truncated = false;
+  std::string problem;
+};
+
+Recorded read_recording(const fs::path& path) {
+  recording::RecordingReader r(path.string());
+  Recorded out;
+  recording::pb::Sample s;
+  while (r.next(s)) {
+    ++out.per_topic[s.topic()];
+    if (s.has_table_state()) {
+      out.table_state_ticks.push_back(s.table_state().tick());
+      out.last_time_s = s.table_state().time_s();
+    }
+    out.last_unix_s = s.receive_unix_s();
+  }
+  out.truncated = r.truncated();
+  out.problem = r.problem();
+  return out;
+}
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// Each test on its own DDS domain and table id, so tests run in parallel do not see each
+// other, and in its own directory.
+class RecorderProcesses : public ::testing::Test {
+ protected:
+  void start(int domain, const std::string& table_id) {
+    table_id_ = table_id;
+    dir_ = fs::temp_directory_path() /
+           ("foos_test_recorder_" + table_id + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    ::setenv("FASTDDS_DEFAULT_PROFILES_FILE", FOOS_DDS_PROFILE, 1);
+    ::setenv("FOOS_DOMAIN", std::to_string(domain).c_str(), 1);
+  }
+  // A failed test's directory stays, with every process's log, for a look.
+  void TearDown() override {
+    if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_);
+  }
+  std::unique_ptr<Child> spawn(const std::string& name, std::vector<std::string> args) {
+    args[0] = kBin + "/" + args[0];
+    return std::make_unique<Child>(args, dir_ / (name + ".log"));
+  }
+  std::unique_ptr<Child> recorder(const fs::path& out, const std::string& table_id) {
+    return spawn("recorder." + table_id,
+                 {"foos-recorder", "--table-id", table_id, "--out", out.string()});
+  }
+  std::unique_ptr<Child> control(const std::string& side) {
+    return spawn("control." + side, {"foos-control", "--side", side, "--table-id", table_id_});
+  }
+
+  std::string table_id_;
+  fs::path dir_;
+};
+
+// Until the recorder logs that it matched the simulator's writers of the clock topics (it logs
+// every change of its matches), and a little more: the writer's side of the match may come a
+// moment after the reader's.
+bool wait_for_matches(const Child& recorder) {
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < deadline) {
+    const std::string out = recorder.output();
+    if (out.find("foos/table_state: 1 writer(s)") != std::string::npos &&
+        out.find("foos/rod_feedback: 1 writer(s)") != std::string::npos) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+// "... lockstep clock, tick N ms"
+int tick_ms_in_log(const std::string& log) {
+  std::smatch m;
+  if (!std::regex_search(log, m, std::regex("tick ([0-9]+) ms"))) return -1;
+  return std::stoi(m[1]);
+}
+
+// The number of ticks the simulator says it published: "... after N ticks ...".
+int ticks_in_log(const std::string& log) {
+  std::smatch m;
+  if (!std::regex_search(log, m, std::regex("after ([0-9]+) ticks"))) return -1;
+  return std::stoi(m[1]);
+}
+
+}  // namespace
+
+// Lockstep, 2 s of play: the recorder holds every table_state the simulator published, each
+// tick once and in order (tolerance: none), and as many rod_feedback. Then the recording
+// renders to a video of 50 frames per simulated second and replays into a second recorder.
+TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
+  start(kDomain, "rec-every-tick");
+  const fs::path rec = dir_ / "run.foosrec";
+  auto recorder1 = recorder(rec, table_id_);
+  // The simulator waits for its two controls, not for observers. Started before the controls,
+  // it has time to match the recorder (DDS delivers nothing written before the match; discovery
+  // can take a few seconds, more under load) and only starts ticking once both registered.
+  auto sim = spawn("sim", {"foos-sim", "--table-id", table_id_, "--duration-s", "2", "--serve",
+                           "--wait-agents", "2"});
+  ASSERT_TRUE(wait_for_matches(*recorder1)) << recorder1->output();
+  auto home = control("home");
+  auto away = control("away");
+  const auto sim_status = sim->wait(std::chrono::seconds(15));
+  ASSERT_TRUE(sim_status.has_value()) << "foos-sim did not finish 2 s of play in 15 s";
+  ASSERT_EQ(*sim_status, 0) << sim->output();
+  const int ticks = ticks_in_log(sim->output());
+  ASSERT_GT(ticks, 0) << sim->output();
+  const int tick_ms = tick_ms_in_log(sim->output());
+  ASSERT_GT(tick_ms, 0) << sim->output();
+  EXPECT_EQ(ticks, 2000 / tick_ms) << "2 s of " << tick_ms << " ms ticks";
+
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the last samples in flight
+  recorder1->signal(SIGTERM);
+  const auto rec_status = recorder1->wait(std::chrono::seconds(5));
+  ASSERT_TRUE(rec_status.has_value()) << "foos-recorder did not stop on SIGTERM";
+  EXPECT_EQ(*rec_status, 0) << recorder1->output();
+  home->signal(SIGTERM);
+  away->signal(SIGTERM);
+  // It reports what it recorded, per topic.
+  EXPECT_NE(recorder1->output().find("foos/table_state: " + std::to_string(ticks)),
+            std::string::npos)
+      << recorder1->output();
+
+  Recorded r = read_recording(rec);
+  EXPECT_FALSE(r.truncated) << r.problem;
+  EXPECT_TRUE(r.problem.empty()) << r.problem;
+  EXPECT_EQ(r.per_topic.at("foos/table_state"), static_cast<uint64_t>(ticks));
+  EXPECT_EQ(r.per_topic.at("foos/rod_feedback"), static_cast<uint64_t>(ticks));
+  ASSERT_EQ(r.table_state_ticks.size(), static_cast<size_t>(ticks));
+  for (int k = 0; k < ticks; ++k) ASSERT_EQ(r.table_state_ticks[k], static_cast<uint64_t>(k));
+  EXPECT_GT(r.per_topic["foos/motor_command"], 0u);
+  for (const auto& [topic, n] : r.per_topic)
+    std::printf("recorded %s: %llu\n", topic.c_str(), static_cast<unsigned long long>(n));
+  {
+    recording::RecordingReader header(rec.string());
+    EXPECT_EQ(header.header().table_id(), table_id_);
+    EXPECT_EQ(header.header().topics_size(), 9);
+    EXPECT_TRUE(header.header().table_config_yaml().empty());
+  }
+
+  // foos render: one frame per 20 ms of simulated time from the first state (t = 0) to the
+  // last. Tolerance: one frame, for the codec's count.
+  const int expected_frames = static_cast<int>(std::floor(r.last_time_s / 0.02 + 1e-9)) + 1;
+  const fs::path mp4 = dir_ / "run.mp4", png = dir_ / "run.png";
+  auto render = spawn(
+      "render", {"foos", "render", rec.string(), "--video", mp4.string(), "--png", png.string()});
+  const auto render_status = render->wait(std::chrono::seconds(20));
+  ASSERT_TRUE(render_status.has_value());
+  ASSERT_EQ(*render_status, 0) << render->output();
+  cv::VideoCapture video(mp4.string());
+  ASSERT_TRUE(video.isOpened());
+  int frames = 0;
+  for (cv::Mat f; video.read(f);) {
+    ASSERT_FALSE(f.empty());
+    ++frames;
+  }
+  EXPECT_NEAR(frames, expected_frames, 1.0);
+  EXPECT_FALSE(cv::imread(png.string()).empty());
+
+  // foos replay into a second recorder under another table id: the same ticks arrive.
+  const fs::path rec2 = dir_ / "replayed.foosrec";
+  auto recorder2 = recorder(rec2, "rec-replayed");
+  // Replay waits until both topics have a reader (up to 10 s here) before the first sample,
+  // and for their acknowledgments (up to 5 s) before it ends.
+  auto replay = spawn(
+      "replay", {"foos", "replay", rec.string(), "--as-fast-as-possible", "--table-id",
+                 "rec-replayed", "--topics", "table_state,rod_feedback", "--wait-readers-s", "10"});
+  const auto replay_status = replay->wait(std::chrono::seconds(20));
+  ASSERT_TRUE(replay_status.has_value());
+  EXPECT_EQ(*replay_status, 0) << replay->output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  recorder2->signal(SIGTERM);
+  ASSERT_TRUE(recorder2->wait(std::chrono::seconds(5)).has_value());
+  Recorded r2 = read_recording(rec2);
+  EXPECT_EQ(r2.table_state_ticks, r.table_state_ticks) << replay->output();
+  EXPECT_EQ(r2.per_topic["foos/rod_feedback"], static_cast<uint64_t>(ticks));
+  EXPECT_EQ(r2.per_topic.count("foos/motor_command"), 0u);  // not chosen
+}
+
+// SIGKILL mid-run (real-time clock, so samples keep coming): the file still reads, and its
+// last sample was received within 1 s of the kill (the flush interval is 0.25 s).
+TEST_F(RecorderProcesses, KilledRecorderLeavesAReadableFile) {
+  start(kDomain + 1, "rec-kill-9");
+  const fs::path rec = dir_ / "killed.foosrec";
+  auto rec_process = recorder(rec, table_id_);
+  // No controls: the real-time clock ticks on without them, rods holding.
+  auto sim = spawn("sim", {"foos-sim", "--table-id", table_id_, "--clock", "realtime",
+                           "--duration-s", "10", "--serve"});
+  ASSERT_TRUE(wait_for_matches(*rec_process)) << rec_process->output();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ASSERT_TRUE(sim->running()) << sim->output();
+  const double kill_unix_s = unix_now();
+  rec_process->signal(SIGKILL);
+  const auto status = rec_process->wait(std::chrono::seconds(5));
+  ASSERT_TRUE(status.has_value());
+  EXPECT_EQ(*status, 128 + SIGKILL);
+  sim->signal(SIGTERM);
+
+  Recorded r;
+  ASSERT_NO_THROW(r = read_recording(rec));
+  ASSERT_GT(r.per_topic["foos/table_state"], 0u);
+  const double lost_s = kill_unix_s - r.last_unix_s;
+  std::printf("last sample %.3f s before the kill, %llu table states up to t = %.3f s, %s\n",
+              lost_s, static_cast<unsigned long long>(r.per_topic["foos/table_state"]),
+              r.last_time_s, r.truncated ? r.problem.c_str() : "no cut record");
+  EXPECT_LT(lost_s, 1.0);
+  EXPECT_GE(lost_s, -0.05);  // nothing after the kill (clock reads a few ms apart)
+  // Over 2 s of real-time play before the kill, less what the last flush had not written:
+  // tolerance 1 s.
+  EXPECT_GT(r.last_time_s, 1.0);
+  for (size_t k = 1; k < r.table_state_ticks.size(); ++k)
+    ASSERT_EQ(r.table_state_ticks[k], r.table_state_ticks[k - 1] + 1);
+  EXPECT_TRUE(sim->wait(std::chrono::seconds(5)).has_value());
+}
