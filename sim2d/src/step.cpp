@@ -53,7 +53,8 @@ std::string describe(const Event& e) {
       break;
     case EventType::Released:
       std::snprintf(buf, sizeof buf, "%8.3f s  released by %s figure %d (%s)", e.time_s,
-                    rod_id(e.rod).c_str(), e.figure, e.value == 0 ? "lifted" : "slipped");
+                    rod_id(e.rod).c_str(), e.figure,
+                    e.value == 0 ? "lifted" : e.value == 1 ? "slipped" : "squeezed out");
       break;
     default:
       std::snprintf(buf, sizeof buf, "%8.3f s  %s %s figure %d (%.2f m/s)", e.time_s,
@@ -121,8 +122,9 @@ void react(const TableModel& m, TableState& s, int figure, double jx_ball, doubl
 }
 
 // Turns the pinning figure back until its foot rests on the ball instead of inside it, and
-// stops the rotation that pressed it in. Returns the foot's distance from the ball afterwards.
-double rest_foot_on_ball(const TableModel& m, TableState& s, int figure) {
+// stops the rotation that pressed it in. Returns the foot's distance from the ball afterwards;
+// *pressed tells whether the rotation had to be stopped.
+double rest_foot_on_ball(const TableModel& m, TableState& s, int figure, bool* pressed = nullptr) {
   const FigureModel& f = m.figures[figure];
   AxisState& rot = s.rods[f.rod].rotary;
   const double dx = s.ball.x_m - (m.rods[f.rod].x_m + f.x_offset_m);
@@ -141,12 +143,14 @@ double rest_foot_on_ball(const TableModel& m, TableState& s, int figure) {
   }
   rot.position += lift * hi;
   if (rot.velocity * lift < 0) rot.velocity = 0;
+  if (pressed) *pressed = rot.drive * lift < 0;
   return dist(phi + lift * hi);
 }
 
 void release(TableState& s, const TableModel& m, std::vector<Event>* events, double t, double how) {
   const int fig = s.ball.pinned_by;
   s.ball.pinned_by = -1;
+  s.ball.pin_press_s = 0;
   s.touching_mask &= ~(uint64_t{1} << fig);
   emit(events, {EventType::Released, t, m.figures[fig].rod, m.figures[fig].index_on_rod, -1, how});
 }
@@ -170,9 +174,22 @@ void follow_pin(const TableModel& m, TableState& s, double dt, std::vector<Event
     return;
   }
   const double phi = figure_angle(m, s, fig);
+  bool pressed = false;
   if (figure_blocks(m, phi) ||
-      rest_foot_on_ball(m, s, fig) > contact_distance(m) + m.config.pin.release_gap_m)
+      rest_foot_on_ball(m, s, fig, &pressed) > contact_distance(m) + m.config.pin.release_gap_m) {
     release(s, m, events, t, 0);
+    return;
+  }
+  // A motor that keeps turning the foot into the ball squeezes it out of the wedge, as a
+  // pressed ball squirts from under a real figure: off along the contact normal.
+  b.pin_press_s = pressed ? b.pin_press_s + dt : 0.0;
+  if (b.pin_press_s >= m.config.pin.squeeze_time_s) {
+    const detail::FootContact fc =
+        foot_contact(m, phi, b.x_m - (m.rods[f.rod].x_m + f.x_offset_m));
+    b.vx_mps = std::copysign(m.config.pin.squeeze_speed_mps, fc.normal_x);
+    release(s, m, events, t, 2);
+    b.squeezed_by = fig;
+  }
 }
 
 // A figure tilted past the blocking band whose foot touches the ball. The foot presses the
@@ -183,6 +200,7 @@ void capture_or_bounce(const TableModel& m, TableState& s, std::vector<Event>* e
   BallState& b = s.ball;
   const double touch = contact_distance(m);
   const double cone_cos = std::cos(2 * std::atan(m.config.pin.jam_friction));
+  if (b.squeezed_by >= 0 && !near_rod_x(m, m.figures[b.squeezed_by].rod, b.x_m, 0.005)) b.squeezed_by = -1;
   for (int rod = 0; rod < kRods; ++rod) {
     if (!near_rod_x(m, rod, b.x_m, 0.005)) continue;
     const RodModel& rm = m.rods[rod];
@@ -195,6 +213,11 @@ void capture_or_bounce(const TableModel& m, TableState& s, std::vector<Event>* e
       if (std::abs(dy) > m.foot_half_width_m + m.config.pin.lateral_margin_m) continue;
       const double dx = b.x_m - (rm.x_m + f.x_offset_m);
       const detail::FootContact fc = foot_contact(m, phi, dx);
+      // The ball this foot squeezed out is leaving it: not caught again until well clear.
+      if (b.squeezed_by == fig) {
+        if (fc.distance_m > touch + m.ball_radius_m) b.squeezed_by = -1;
+        continue;
+      }
       if (fc.distance_m > touch) continue;
       // The field keeps the ball on the plane, so what counts is the horizontal approach: the
       // ball's speed into the foot relative to the foot point's, omega * depth.

@@ -111,6 +111,8 @@ TableConfig parse_table_config(const Node& t) {
       pin.number("max_drag_accel_mps2", c.pin.max_drag_accel_mps2, non_negative());
   c.pin.lateral_margin_m = pin.number("lateral_margin_m", c.pin.lateral_margin_m, non_negative());
   c.pin.release_gap_m = pin.number("release_gap_m", c.pin.release_gap_m, non_negative());
+  c.pin.squeeze_time_s = pin.number("squeeze_time_s", c.pin.squeeze_time_s, positive());
+  c.pin.squeeze_speed_mps = pin.number("squeeze_speed_mps", c.pin.squeeze_speed_mps, non_negative());
   pin.finish();
 
   const Node ph = t.child("physics");

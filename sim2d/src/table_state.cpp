@@ -20,6 +20,8 @@ void place_ball(TableState& state, double x_m, double y_m, double vx_mps, double
   b.in_play = true;
   b.pinned_by = -1;
   b.pin_dy_m = 0;
+  b.pin_press_s = 0;
+  b.squeezed_by = -1;
   state.rest_time_s = 0;
   state.stuck_reported = false;
   state.touching_mask = 0;

@@ -255,7 +255,7 @@ TEST_F(Pin, LiftingTheFigureReleasesTheBall) {
   ASSERT_EQ(count(EventType::Released), 1);
 }
 
-TEST_F(Pin, PressingDownStallsTheRotation) {
+TEST_F(Pin, PressingDownStallsTheRotationThenSqueezesTheBallOut) {
   pin_a_rolling_ball();
   ASSERT_GE(state.ball.pinned_by, 0);
   const double angle = state.rods[kHomeAttack].rotary.position;
@@ -265,6 +265,16 @@ TEST_F(Pin, PressingDownStallsTheRotation) {
   EXPECT_GE(state.ball.pinned_by, 0);
   EXPECT_NEAR(state.rods[kHomeAttack].rotary.position, angle, 1e-3);
   EXPECT_EQ(ball_speed(), 0.0);
+  // Pressed on for squeeze_time_s (0.25 s, counted from when the press reached the motor), the
+  // ball squirts out from under the foot, back toward the rod, at squeeze_speed_mps (0.5 m/s).
+  run(0.2);
+  ASSERT_EQ(count(EventType::Released), 1);
+  const Event released = *std::find_if(events.begin(), events.end(), [](const Event& e) { return e.type == EventType::Released; });
+  EXPECT_EQ(released.value, 2) << "squeezed out";
+  EXPECT_NEAR(released.time_s, 0.5 + 0.010 + 0.25, 0.01);
+  // Leaving, it is not caught again by the foot that pressed it out.
+  EXPECT_EQ(count(EventType::Pinned), 1);
+  EXPECT_LT(state.ball.vx_mps, 0);
 }
 
 TEST_F(Pin, FastBallBouncesOffTheFoot) {

@@ -28,7 +28,7 @@ enum class EventType {
   Touch,     // a figure's contact with the ball began (figure, rod, value = ball speed after)
   Goal,      // side = the side that scored, value = ball speed at the line
   Pinned,    // a figure pinned the ball (figure, rod)
-  Released,  // the pinning figure let go (figure, rod); value 0 = lifted, 1 = slipped
+  Released,  // the pinning figure let go (figure, rod); value 0 lifted, 1 slipped, 2 squeezed out
   Stuck,     // the ball has been at rest out of every figure's reach for stuck_time_s
   Bumper,    // a rod hit a travel-limit bumper (rod, value = impact speed m/s)
 };

@@ -68,6 +68,9 @@ struct PinConfig {
   double lateral_margin_m = 0.006;
   // The foot lifting this far off the ball releases it.
   double release_gap_m = 0.001;
+  // A foot driven into a pinned ball for this long squeezes it out at squeeze_speed_mps.
+  double squeeze_time_s = 0.25;
+  double squeeze_speed_mps = 0.5;
 };
 
 struct AxisConfig {

@@ -27,6 +27,8 @@ struct BallState {
   bool in_play = false;  // false once it dropped into a goal, until it is placed again
   int pinned_by = -1;    // figure index holding it, or -1
   double pin_dy_m = 0;   // ball y minus the pinning figure's y
+  double pin_press_s = 0;  // how long the pinning foot has been driven into the ball
+  int squeezed_by = -1;    // the figure that squeezed it out, until their contact ends
 };
 
 // Commands given but not yet acting (actuation latency), per axis, as a ring of power levels
