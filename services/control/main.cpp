@@ -86,7 +86,8 @@ class SideControl {
     msg::SimControl bye = registration();
     bye.kind(1);
     control_writer_.write(bye);
-    service::log(name_, "stopped; dropped " + std::to_string(drops_.dropped_count()) + " commands");
+    service::log(name_, "stopped; published " + std::to_string(published_) + " motor commands, dropped " +
+                            std::to_string(drops_.dropped_count()) + " commands");
     return 0;
   }
 
@@ -190,6 +191,7 @@ class SideControl {
       out.rods()[role].rotary(axis(y.rotary));
     }
     motor_writer_.write(out);
+    ++published_;
   }
 
   void publish_diagnostics(double t) {
@@ -213,6 +215,7 @@ class SideControl {
   std::vector<control::RodController> controllers_;
   std::map<int, control::RodCommand> pending_;
   std::map<std::string, Player> players_;
+  uint64_t published_ = 0;
   bus::Participant participant_;
   bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> motor_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;

@@ -122,7 +122,8 @@ class Recorder {
   template <class T, class PubSubType>
   void subscribe(size_t index) {
     auto reader = std::make_shared<bus::Reader<T, PubSubType>>(
-        participant_, topics_[index], [this, index](T&& m) { on_sample(index, std::move(m)); });
+        participant_, topics_[index], [this, index](T&& m) { on_sample(index, std::move(m)); },
+        /*keep_all=*/true);
     readers_.push_back({reader, [r = reader.get()] { return r->matched(); }});
   }
 

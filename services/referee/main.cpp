@@ -130,6 +130,7 @@ class Referee {
         save_and_publish(m.time_s());
         service::log(kName, "final score: " + score_text() + " (" + sim2d::to_string(match_.snapshot().end_reason) +
                                 ", " + std::to_string(m.time_s()) + " s of play)");
+        service::log(kName, "published " + std::to_string(seq_) + " match states");
         std::filesystem::remove(state_file_);  // the next match starts afresh
         // Stay registered no longer: the simulator must not wait for a referee that is gone.
         msg::SimControl bye = base();

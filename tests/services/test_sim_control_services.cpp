@@ -198,5 +198,17 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
   EXPECT_TRUE(sim.running()) << "the simulator must go on without the dead control";
 }
 
+TEST_F(Services, MalformedTableFileIsRefusedAtStartWithTheKeyPath) {
+  const std::string table = ::testing::TempDir() + "bad_table.yaml";
+  std::ofstream(table) << "table:\n  rods:\n    - {id: home.goalie, travel_m: -0.1}\n";
+  for (const char* service : {"foos-sim", "foos-control", "foos-opponent", "foos-referee"}) {
+    std::vector<std::string> argv = {bin(service), "--table", table};
+    if (std::string(service) == "foos-control" || std::string(service) == "foos-opponent") argv.push_back("--side"), argv.push_back("home");
+    ChildProcess p(argv, log(std::string("bad_table_") + service));
+    EXPECT_EQ(p.wait(10s), 2) << service << ": " << p.output();
+    EXPECT_NE(p.output().find("table.rods[0].travel_m: must be > 0, got -0.1"), std::string::npos) << service << ": " << p.output();
+  }
+}
+
 }  // namespace
 }  // namespace foos

@@ -71,9 +71,11 @@ dds::DataWriterQos writer_qos(const std::string& topic) {
   return q;
 }
 
-dds::DataReaderQos reader_qos(const std::string& topic) {
+dds::DataReaderQos reader_qos(const std::string& topic, bool keep_all) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
-  apply(topic_qos(topic), q);
+  TopicQos t = topic_qos(topic);
+  if (keep_all) t.depth = 0;
+  apply(t, q);
   return q;
 }
 

@@ -123,8 +123,9 @@ class Writer {
 template <class T, class PubSubType>
 class Reader {
  public:
-  // `on_sample` runs on the participant's listener thread, once per valid sample.
-  Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample);
+  // `on_sample` runs on the participant's listener thread, once per valid sample. keep_all: see
+  // reader_qos.
+  Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample, bool keep_all = false);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -208,12 +209,12 @@ bool Writer<T, P>::wait_for_readers(int n, std::chrono::milliseconds timeout) co
 }
 
 template <class T, class P>
-Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample)
+Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample, bool keep_all)
     : participant_(p) {
   topic_ = p.topic<P>(topic);
   listener_.on_sample = std::move(on_sample);
   listener_.matched = &matched_;
-  reader_ = p.subscriber()->create_datareader(topic_, reader_qos(topic), &listener_);
+  reader_ = p.subscriber()->create_datareader(topic_, reader_qos(topic, keep_all), &listener_);
   if (!reader_) throw std::runtime_error("cannot create a reader on " + topic);
 }
 

@@ -1,0 +1,112 @@
+// Whole matches as the main job runs them: `foos up deploy/clusters/match.yaml`, every service its
+// own process on DDS (a private domain per test).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <regex>
+
+#include "child_process.h"
+#include "foos/recording/recording.h"
+
+namespace foos {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::bin;
+using testing::ChildProcess;
+using testing::eventually;
+
+// The first number after `prefix` in `text` (the last occurrence), or -1.
+long long number_after(const std::string& text, const std::string& prefix) {
+  const size_t at = text.rfind(prefix);
+  if (at == std::string::npos) return -1;
+  return std::atoll(text.c_str() + at + prefix.size());
+}
+
+class Match : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::use_private_domain(1000 + ::testing::UnitTest::GetInstance()->current_test_info()->line());
+    out_ = ::testing::TempDir() + "match-" + std::to_string(getpid()) + "-" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::filesystem::remove_all(out_);
+    std::filesystem::create_directories(out_);
+  }
+  std::vector<std::string> up(const std::vector<std::string>& sets) {
+    std::vector<std::string> argv = {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match.yaml",
+                                     "--set", "OUT=" + out_, "--set", "TABLE_ID=t"};
+    for (const auto& s : sets) argv.push_back("--set"), argv.push_back(s);
+    return argv;
+  }
+  std::string out_;
+};
+
+TEST_F(Match, LockstepMatchEndsWithGoalsAndTheRecordingHoldsEverySample) {
+  ChildProcess cluster(up({"FIRST_TO=2", "TIME_LIMIT_S=150"}), out_ + "/up.log");
+  ASSERT_EQ(cluster.wait(120s), 0) << cluster.output();
+  const std::string log = cluster.output();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("final score: home (\\d+) : (\\d+) away"))) << log;
+  const int goals = std::stoi(m[1]) + std::stoi(m[2]);
+  // Strong against weak scores about 2 goals a minute in-process (control/PLAYERS.md): in
+  // 150 s at least one goal.
+  EXPECT_GE(goals, 1) << log;
+
+  // What each publisher says it published, against what the recorder holds.
+  const long long ticks = number_after(log, "s after ");
+  ASSERT_GT(ticks, 0) << log;
+  std::map<std::string, long long> published = {
+      {"foos/table_state", ticks},
+      {"foos/rod_feedback", ticks},
+      {"foos/home/rod_command", number_after(log, "foos-opponent.home: stopped after ")},
+      {"foos/away/rod_command", number_after(log, "foos-opponent.away: stopped after ")},
+      {"foos/motor_command", number_after(log, "foos-control.home: stopped; published ") +
+                                 number_after(log, "foos-control.away: stopped; published ")},
+      {"foos/match", number_after(log, "foos-referee: published ")},
+  };
+  std::map<std::string, long long> recorded;
+  recording::RecordingReader reader(out_ + "/match-t.rec");
+  for (recording::pb::Sample s; reader.next(s);) ++recorded[s.topic()];
+  EXPECT_EQ(reader.end(), recording::RecordingReader::End::kClean) << reader.problem();
+  for (const auto& [topic, n] : published) {
+    EXPECT_GT(n, 0) << topic;
+    EXPECT_EQ(recorded[topic], n) << topic;
+  }
+}
+
+TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
+  ChildProcess cluster(up({"FIRST_TO=0", "TIME_LIMIT_S=90"}), out_ + "/up.log");
+  // Wait for a goal, then kill -9 the referee.
+  std::string log;
+  int home_at_kill = -1, away_at_kill = -1;
+  ASSERT_TRUE(eventually([&] {
+    log = cluster.output();
+    std::smatch m;
+    if (!std::regex_search(log, m, std::regex("goal (home|away) \\((\\d+):(\\d+)\\)"))) return false;
+    home_at_kill = std::stoi(m[2]), away_at_kill = std::stoi(m[3]);
+    return true;
+  }, 90s)) << log;
+  const long long pid = number_after(log, "referee: started, pid ");
+  ASSERT_GT(pid, 0) << log;
+  ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0);
+  // The launcher restarts it; it resumes with the score the table kept.
+  ASSERT_TRUE(eventually([&] {
+    log = cluster.output();
+    return log.find("resumed the match") != std::string::npos;
+  }, 30s)) << log;
+  ASSERT_EQ(cluster.wait(120s), 0) << log;
+  log = cluster.output();
+  std::smatch resumed, final_score;
+  ASSERT_TRUE(std::regex_search(log, resumed, std::regex("resumed the match from [^:]*: home (\\d+) : (\\d+) away")));
+  ASSERT_TRUE(std::regex_search(log, final_score, std::regex("final score: home (\\d+) : (\\d+) away")));
+  // No goal lost: the score at the restart is at least the one before the kill, and the final
+  // one at least that.
+  EXPECT_GE(std::stoi(resumed[1]), home_at_kill);
+  EXPECT_GE(std::stoi(resumed[2]), away_at_kill);
+  EXPECT_GE(std::stoi(final_score[1]), std::stoi(resumed[1]));
+  EXPECT_GE(std::stoi(final_score[2]), std::stoi(resumed[2]));
+  EXPECT_NE(log.find("restarts 1"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace foos
