@@ -12,6 +12,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <thread>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -93,6 +94,20 @@ class Recorder {
       if (inbox_.pop(r, std::chrono::milliseconds(50))) record(r);
       writer_.flush_if_due();
       log_matches();
+    }
+    // The cluster stops every process at once: samples its writers sent just before their
+    // end may still be on their way. Keep listening until 200 ms pass without one (2 s at most).
+    const auto stop_at = Clock::now();
+    auto last_sample = stop_at;
+    while (Clock::now() - last_sample < std::chrono::milliseconds(200) &&
+           Clock::now() - stop_at < std::chrono::seconds(2)) {
+      Received r;
+      if (inbox_.try_pop(r)) {
+        record(r);
+        last_sample = Clock::now();
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
     }
     // No callback runs once the readers are gone, so the drain below ends and misses nothing
     // that was received.

@@ -12,9 +12,10 @@ commands:
   # A gentle turn (8 rad/s) from the first step past 0.1974 s: faster slams the ball away,
   # later misses it.
   - {t_s: 0.198, rod: home.attack, mode: power, lateral: 0.0, rotary: -0.1}
-  # Drag at 1.05 m/s for 40 ms, still pressing down so the ball stays pinned.
-  - {t_s: 0.35, rod: home.attack, mode: power, lateral: 0.3, rotary: -0.1}
-  - {t_s: 0.39, rod: home.attack, mode: power, lateral: 0.0, rotary: -0.1}
+  # Drag at 1.05 m/s for 40 ms with the foot resting on the ball (rotary speed 0: pressing on
+  # for more than pin.squeeze_time_s would squeeze the ball out).
+  - {t_s: 0.35, rod: home.attack, mode: power, lateral: 0.3, rotary: 0.0}
+  - {t_s: 0.39, rod: home.attack, mode: power, lateral: 0.0, rotary: 0.0}
   # Lift: the foot leaves the ball where the drag put it.
   - {t_s: 0.50, rod: home.attack, mode: power, lateral: 0.0, rotary: 0.3}
   - {t_s: 0.53, rod: home.attack, mode: hold}

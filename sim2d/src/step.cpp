@@ -143,7 +143,7 @@ double rest_foot_on_ball(const TableModel& m, TableState& s, int figure, bool* p
   }
   rot.position += lift * hi;
   if (rot.velocity * lift < 0) rot.velocity = 0;
-  if (pressed) *pressed = rot.drive * lift < 0;
+  if (pressed) *pressed = rot.drive * lift < -0.05;  // driven into it, not just resting
   return dist(phi + lift * hi);
 }
 
