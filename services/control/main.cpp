@@ -52,7 +52,8 @@ class SideControl {
     }
     for (int role = 0; role < 4; ++role) {
       control::ControllerConfig c = base;
-      c.limits.travel_m = model_.rods[sim2d::rod_of(side_, static_cast<sim2d::Role>(role))].travel_m;
+      c.limits.travel_m =
+          model_.rods[sim2d::rod_of(side_, static_cast<sim2d::Role>(role))].travel_m;
       controllers_.emplace_back(c);
     }
   }
@@ -64,7 +65,8 @@ class SideControl {
     while (!bus::Shutdown::requested()) {
       msg::RodFeedback fb;
       if (!feedback_.pop(fb, std::chrono::milliseconds(100))) {
-        if (Clock::now() - last_diag > std::chrono::seconds(1)) register_with_sim(), last_diag = Clock::now();
+        if (Clock::now() - last_diag > std::chrono::seconds(1))
+          register_with_sim(), last_diag = Clock::now();
         continue;
       }
       // Behind (e.g. started after the simulator): only the newest tick is worth answering.
@@ -86,8 +88,9 @@ class SideControl {
     msg::SimControl bye = registration();
     bye.kind(1);
     control_writer_.write(bye);
-    service::log(name_, "stopped; published " + std::to_string(published_) + " motor commands, dropped " +
-                            std::to_string(drops_.dropped_count()) + " commands");
+    service::log(name_, "stopped; published " + std::to_string(published_) +
+                            " motor commands, dropped " + std::to_string(drops_.dropped_count()) +
+                            " commands");
     return 0;
   }
 
@@ -108,8 +111,10 @@ class SideControl {
     msg::SimControl m;
     while (roster_.try_pop(m)) {
       if (m.table_id() != o_.common.table_id || m.role() != 1 || m.side() != side_) continue;
-      if (m.kind() == 1) players_.erase(m.agent_id());
-      else players_.try_emplace(m.agent_id(), Player{std::max<uint32_t>(1, m.period_ticks())});
+      if (m.kind() == 1)
+        players_.erase(m.agent_id());
+      else
+        players_.try_emplace(m.agent_id(), Player{std::max<uint32_t>(1, m.period_ticks())});
     }
   }
 
@@ -127,13 +132,17 @@ class SideControl {
       drain_commands();
       bool all = true;
       for (auto& [id, p] : players_)
-        if (!p.lost && tick % p.period_ticks == 0 && (p.answered_tick == UINT64_MAX || p.answered_tick < tick)) all = false;
+        if (!p.lost && tick % p.period_ticks == 0 &&
+            (p.answered_tick == UINT64_MAX || p.answered_tick < tick))
+          all = false;
       if (all || bus::Shutdown::requested()) return;
       if (Clock::now() > deadline) {
         for (auto& [id, p] : players_)
-          if (!p.lost && tick % p.period_ticks == 0 && (p.answered_tick == UINT64_MAX || p.answered_tick < tick)) {
+          if (!p.lost && tick % p.period_ticks == 0 &&
+              (p.answered_tick == UINT64_MAX || p.answered_tick < tick)) {
             p.lost = true;
-            service::log(name_, "player " + id + " did not answer tick " + std::to_string(tick) + ": no longer waiting for it");
+            service::log(name_, "player " + id + " did not answer tick " + std::to_string(tick) +
+                                    ": no longer waiting for it");
           }
         return;
       }
@@ -180,7 +189,8 @@ class SideControl {
     out.tick(fb.tick());
     for (int role = 0; role < 4; ++role) {
       const int rod = sim2d::rod_of(side_, static_cast<sim2d::Role>(role));
-      const control::RodOutput y = controllers_[role].update({fb.time_s(), fb.lateral_m()[rod], fb.angle_rad()[rod]});
+      const control::RodOutput y =
+          controllers_[role].update({fb.time_s(), fb.lateral_m()[rod], fb.angle_rad()[rod]});
       auto axis = [](const control::AxisOutput& a) {
         msg::AxisDrive d;
         d.hold(a.hold);
@@ -235,8 +245,13 @@ int main(int argc, char** argv) {
   CLI::App app{"foos-control: one side's rod control on DDS"};
   Options o;
   service::add_common_options(app, o.common);
-  app.add_option("--side", o.side, "home or away")->check(CLI::IsMember({"home", "away"}))->required();
-  app.add_option("--control", o.control_file, "YAML file with a control: map (PID gains, limits, watchdog)");
-  app.add_option("--player-timeout-s", o.player_timeout_s, "wall time a lockstep player may take")->check(CLI::PositiveNumber);
-  return service::run_service("foos-control", argc, argv, app, [&] { return SideControl(o).run(); });
+  app.add_option("--side", o.side, "home or away")
+      ->check(CLI::IsMember({"home", "away"}))
+      ->required();
+  app.add_option("--control", o.control_file,
+                 "YAML file with a control: map (PID gains, limits, watchdog)");
+  app.add_option("--player-timeout-s", o.player_timeout_s, "wall time a lockstep player may take")
+      ->check(CLI::PositiveNumber);
+  return service::run_service("foos-control", argc, argv, app,
+                              [&] { return SideControl(o).run(); });
 }

@@ -24,12 +24,16 @@ struct Options {
   uint64_t player_seed = 1;
 };
 
-std::unique_ptr<control::Player> make_player(const Options& o, const sim2d::TableModel& model, int side) {
+std::unique_ptr<control::Player> make_player(const Options& o, const sim2d::TableModel& model,
+                                             int side) {
   const control::PlayerGeometry g = control::player_geometry(model, side);
-  if (o.player == "classic") return std::make_unique<control::ClassicPlayer>(g, control::classic_skill(o.skill));
+  if (o.player == "classic")
+    return std::make_unique<control::ClassicPlayer>(g, control::classic_skill(o.skill));
   const int role = sim2d::rod_index("home." + o.rod);
-  if (role < 0) throw std::invalid_argument("--rod '" + o.rod + "' is not goalie, defense, midfield or attack");
-  return control::make_paper_opponent(control::parse_paper_policy(o.player), g, static_cast<sim2d::Role>(role));
+  if (role < 0)
+    throw std::invalid_argument("--rod '" + o.rod + "' is not goalie, defense, midfield or attack");
+  return control::make_paper_opponent(control::parse_paper_policy(o.player), g,
+                                      static_cast<sim2d::Role>(role));
 }
 
 class Opponent {
@@ -44,7 +48,8 @@ class Opponent {
         command_writer_(participant_, bus::rod_command_topic(side_)),
         control_writer_(participant_, bus::kSimControlTopic),
         // Decides on the reader's own thread: one thread hand-off less on lockstep's critical path.
-        state_reader_(participant_, bus::kTableStateTopic, [this](msg::TableState&& m) { on_state(m); }) {
+        state_reader_(participant_, bus::kTableStateTopic,
+                      [this](msg::TableState&& m) { on_state(m); }) {
     player_->reset(o.player_seed);
   }
 
@@ -70,7 +75,8 @@ class Opponent {
     out.table_id(o_.common.table_id);
     out.agent_id(name_);
     out.tick(m.tick());
-    for (int role = 0; role < sim2d::kRodsPerSide; ++role) out.rods().push_back(service::encode(role, commands[role]));
+    for (int role = 0; role < sim2d::kRodsPerSide; ++role)
+      out.rods().push_back(service::encode(role, commands[role]));
     command_writer_.write(out);
     ++decisions_;
   }
@@ -106,7 +112,9 @@ int main(int argc, char** argv) {
   CLI::App app{"foos-opponent: a rule-based player on DDS"};
   Options o;
   service::add_common_options(app, o.common);
-  app.add_option("--side", o.side, "home or away")->check(CLI::IsMember({"home", "away"}))->required();
+  app.add_option("--side", o.side, "home or away")
+      ->check(CLI::IsMember({"home", "away"}))
+      ->required();
   app.add_option("--player", o.player, "classic, oscillating, tracking, biased_random or deceptive")
       ->check(CLI::IsMember({"classic", "oscillating", "tracking", "biased_random", "deceptive"}))
       ->capture_default_str();
@@ -116,6 +124,7 @@ int main(int argc, char** argv) {
   app.add_option("--rod", o.rod, "the rod a paper policy drives")
       ->check(CLI::IsMember({"goalie", "defense", "midfield", "attack"}))
       ->capture_default_str();
-  app.add_option("--player-seed", o.player_seed, "seed of the player's own randomness")->capture_default_str();
+  app.add_option("--player-seed", o.player_seed, "seed of the player's own randomness")
+      ->capture_default_str();
   return service::run_service("foos-opponent", argc, argv, app, [&] { return Opponent(o).run(); });
 }

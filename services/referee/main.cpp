@@ -64,19 +64,22 @@ class Referee {
         control_writer_(participant_, bus::kSimControlTopic),
         state_reader_(participant_, bus::kTableStateTopic,
                       [this](msg::TableState&& m) { states_.push(std::move(m)); }) {
-    state_file_ = o.state_file.empty() ? "out/referee-" + o.common.table_id + ".state" : o.state_file;
-    if (auto dir = std::filesystem::path(state_file_).parent_path(); !dir.empty()) std::filesystem::create_directories(dir);
+    state_file_ =
+        o.state_file.empty() ? "out/referee-" + o.common.table_id + ".state" : o.state_file;
+    if (auto dir = std::filesystem::path(state_file_).parent_path(); !dir.empty())
+      std::filesystem::create_directories(dir);
     if (!o.fresh)
       if (auto saved = read_file(state_file_); saved && !saved->empty()) {
         match_ = sim2d::Match(rules_, sim2d::decode_match_snapshot(*saved));
         resumed_ = true;
-        service::log(kName, "resumed the match from " + state_file_ + ": " + score_text() + ", phase " +
-                                sim2d::to_string(match_.phase()));
+        service::log(kName, "resumed the match from " + state_file_ + ": " + score_text() +
+                                ", phase " + sim2d::to_string(match_.phase()));
       }
   }
 
   static sim2d::MatchRules load_rules(const Options& o) {
-    sim2d::MatchRules r = o.rules_file.empty() ? sim2d::MatchRules{} : sim2d::load_match_rules(o.rules_file);
+    sim2d::MatchRules r =
+        o.rules_file.empty() ? sim2d::MatchRules{} : sim2d::load_match_rules(o.rules_file);
     if (o.first_to >= 0) r.first_to = o.first_to;
     if (o.time_limit_s >= 0) r.time_limit_s = o.time_limit_s;
     r.seed = o.common.seed;
@@ -85,7 +88,8 @@ class Referee {
   }
 
   int run() {
-    service::log(kName, "table " + o_.common.table_id + ": first to " + std::to_string(rules_.first_to) + ", " +
+    service::log(kName, "table " + o_.common.table_id + ": first to " +
+                            std::to_string(rules_.first_to) + ", " +
                             std::to_string(rules_.time_limit_s) + " s");
     ack(UINT64_MAX, {});  // register
     auto last_status = Clock::now();
@@ -101,8 +105,10 @@ class Referee {
       // A saved state younger than the simulator's clock is another run's (an aborted match
       // whose simulator was restarted too): start afresh.
       if (resumed_ && m.time_s() + 1e-9 < match_.snapshot().phase_start_s) {
-        service::log(kName, "the saved state is from another run (table time " + std::to_string(m.time_s()) +
-                                " s < " + std::to_string(match_.snapshot().phase_start_s) + " s): a new match");
+        service::log(kName, "the saved state is from another run (table time " +
+                                std::to_string(m.time_s()) + " s < " +
+                                std::to_string(match_.snapshot().phase_start_s) +
+                                " s): a new match");
         match_ = sim2d::Match(rules_);
       }
       resumed_ = false;
@@ -115,21 +121,26 @@ class Referee {
       const sim2d::Action action = match_.update(model_, state, events);
       events.clear();
       ack(m.tick(), action);
-      for (size_t i = before; i < match_.events().size(); ++i) service::log(kName, sim2d::describe(match_.events()[i]));
-      if (match_.events().size() != before || match_.phase() != phase || action.kind != sim2d::Action::Kind::None) save_and_publish(m.time_s());
+      for (size_t i = before; i < match_.events().size(); ++i)
+        service::log(kName, sim2d::describe(match_.events()[i]));
+      if (match_.events().size() != before || match_.phase() != phase ||
+          action.kind != sim2d::Action::Kind::None)
+        save_and_publish(m.time_s());
       const double since = std::chrono::duration<double>(Clock::now() - last_status).count();
       if (since >= o_.status_every_s) {
         char line[160];
-        std::snprintf(line, sizeof line, "t = %7.2f s   %s   %-9s %6.0f ticks/s", m.time_s(), score_text().c_str(),
-                      sim2d::to_string(match_.phase()), (ticks - last_ticks) / since);
+        std::snprintf(line, sizeof line, "t = %7.2f s   %s   %-9s %6.0f ticks/s", m.time_s(),
+                      score_text().c_str(), sim2d::to_string(match_.phase()),
+                      (ticks - last_ticks) / since);
         service::log(kName, line);
         last_status = Clock::now();
         last_ticks = ticks;
       }
       if (match_.ended()) {
         save_and_publish(m.time_s());
-        service::log(kName, "final score: " + score_text() + " (" + sim2d::to_string(match_.snapshot().end_reason) +
-                                ", " + std::to_string(m.time_s()) + " s of play)");
+        service::log(kName, "final score: " + score_text() + " (" +
+                                sim2d::to_string(match_.snapshot().end_reason) + ", " +
+                                std::to_string(m.time_s()) + " s of play)");
         service::log(kName, "published " + std::to_string(seq_) + " match states");
         std::filesystem::remove(state_file_);  // the next match starts afresh
         // Stay registered no longer: the simulator must not wait for a referee that is gone.
@@ -167,7 +178,8 @@ class Referee {
   }
 
   std::string score_text() const {
-    return "home " + std::to_string(match_.score()[0]) + " : " + std::to_string(match_.score()[1]) + " away";
+    return "home " + std::to_string(match_.score()[0]) + " : " + std::to_string(match_.score()[1]) +
+           " away";
   }
 
   void save_and_publish(double t) {
@@ -210,10 +222,13 @@ int main(int argc, char** argv) {
   Options o;
   service::add_common_options(app, o.common);
   app.add_option("--rules", o.rules_file, "YAML file with a match: map (see sim2d/match.h)");
-  app.add_option("--first-to", o.first_to, "goals that win (0: no limit)")->check(CLI::NonNegativeNumber);
-  app.add_option("--time-limit-s", o.time_limit_s, "table time of the match (0: no limit)")->check(CLI::NonNegativeNumber);
+  app.add_option("--first-to", o.first_to, "goals that win (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--time-limit-s", o.time_limit_s, "table time of the match (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--state-file", o.state_file, "where the rules state is kept for a restart");
-  app.add_option("--status-every-s", o.status_every_s, "wall time between status lines")->check(CLI::PositiveNumber);
+  app.add_option("--status-every-s", o.status_every_s, "wall time between status lines")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--fresh", o.fresh, "start a new match even if a saved state exists");
   return service::run_service(kName, argc, argv, app, [&] { return Referee(o).run(); });
 }

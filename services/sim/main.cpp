@@ -4,8 +4,8 @@
 // steps, so no agent ever misses a tick and the run goes as fast as the slowest participant.
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <thread>
 #include <variant>
@@ -77,7 +77,8 @@ class Simulator {
         const auto due = t0 + std::chrono::duration_cast<Clock::duration>(tick_period * (tick + 1));
         while (Clock::now() < due && !bus::Shutdown::requested()) {
           drain(tick);
-          bus::Shutdown::wait_for(std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(1)));
+          bus::Shutdown::wait_for(
+              std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(1)));
         }
       }
       drain(tick);
@@ -120,10 +121,13 @@ class Simulator {
       for (const auto& [id, a] : agents_) n += waits_for(a);
       return n;
     };
-    auto ready = [&] { return waited() >= o_.wait_agents && state_writer_.matched() >= o_.wait_readers; };
+    auto ready = [&] {
+      return waited() >= o_.wait_agents && state_writer_.matched() >= o_.wait_readers;
+    };
     if (ready()) return;
-    service::log(kName, "waiting for " + std::to_string(o_.wait_agents) + " agents to register and " +
-                            std::to_string(o_.wait_readers) + " table_state readers");
+    service::log(kName, "waiting for " + std::to_string(o_.wait_agents) +
+                            " agents to register and " + std::to_string(o_.wait_readers) +
+                            " table_state readers");
     while (!ready() && !bus::Shutdown::requested()) {
       Input in;
       if (inbox_.pop(in, std::chrono::milliseconds(50))) handle(in, 0);
@@ -140,7 +144,9 @@ class Simulator {
       Clock::time_point started;
       ~Record() {
         const double us = std::chrono::duration<double, std::micro>(Clock::now() - started).count();
-        (tick % self->o_.common.decision_ticks == 0 ? self->decision_waits_us_ : self->tick_waits_us_).push_back(us);
+        (tick % self->o_.common.decision_ticks == 0 ? self->decision_waits_us_
+                                                    : self->tick_waits_us_)
+            .push_back(us);
       }
     } record{this, tick, started};
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -155,10 +161,12 @@ class Simulator {
       if (all || bus::Shutdown::requested()) return;
       if (Clock::now() > deadline) {
         for (auto& [id, a] : agents_)
-          if (!a.lost && waits_for(a) && tick % a.period_ticks == 0 && (a.answered_tick == UINT64_MAX || a.answered_tick < tick)) {
+          if (!a.lost && waits_for(a) && tick % a.period_ticks == 0 &&
+              (a.answered_tick == UINT64_MAX || a.answered_tick < tick)) {
             a.lost = true;
-            service::log(kName, "agent " + id + " did not answer tick " + std::to_string(tick) + " in " +
-                                    std::to_string(o_.lockstep_timeout_s) + " s: no longer waiting for it");
+            service::log(kName, "agent " + id + " did not answer tick " + std::to_string(tick) +
+                                    " in " + std::to_string(o_.lockstep_timeout_s) +
+                                    " s: no longer waiting for it");
           }
         return;
       }
@@ -172,8 +180,10 @@ class Simulator {
 
   using Input = std::variant<msg::MotorCommand, msg::SimControl>;
   void handle(const Input& in, uint64_t tick) {
-    if (auto* m = std::get_if<msg::MotorCommand>(&in)) on_motor(*m, tick);
-    else on_control(std::get<msg::SimControl>(in), tick);
+    if (auto* m = std::get_if<msg::MotorCommand>(&in))
+      on_motor(*m, tick);
+    else
+      on_control(std::get<msg::SimControl>(in), tick);
   }
   void drain(uint64_t tick) {
     Input in;
@@ -182,12 +192,15 @@ class Simulator {
 
   void on_motor(const msg::MotorCommand& m, uint64_t tick) {
     drops_.received();
-    if (m.table_id() != o_.common.table_id) return drops_.drop("motor_command for table '" + m.table_id() + "', not served here");
-    if (m.side() > 1) return drops_.drop("motor_command side " + std::to_string(m.side()) + " (0 home, 1 away)");
+    if (m.table_id() != o_.common.table_id)
+      return drops_.drop("motor_command for table '" + m.table_id() + "', not served here");
+    if (m.side() > 1)
+      return drops_.drop("motor_command side " + std::to_string(m.side()) + " (0 home, 1 away)");
     for (int r = 0; r < 4; ++r)
       for (const msg::AxisDrive* a : {&m.rods()[r].lateral(), &m.rods()[r].rotary()})
         if (!a->hold() && !(std::isfinite(a->u()) && std::abs(a->u()) <= 1.0f))
-          return drops_.drop("motor_command power " + std::to_string(a->u()) + " is not in [-1, 1]");
+          return drops_.drop("motor_command power " + std::to_string(a->u()) +
+                             " is not in [-1, 1]");
     for (int r = 0; r < 4; ++r) {
       auto axis = [](const msg::AxisDrive& a) {
         return a.hold() ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u());
@@ -202,34 +215,64 @@ class Simulator {
 
   void on_control(const msg::SimControl& c, uint64_t tick) {
     drops_.received();
-    if (c.table_id() != o_.common.table_id) return drops_.drop("sim_control for table '" + c.table_id() + "', not served here");
+    if (c.table_id() != o_.common.table_id)
+      return drops_.drop("sim_control for table '" + c.table_id() + "', not served here");
     if (c.kind() == 1) {
       agents_.erase(c.agent_id());
       return;
     }
     if (c.role() > kObserver) return drops_.drop("sim_control role " + std::to_string(c.role()));
     // Any message of an agent registers it (the topic keeps only each agent's last message).
-    auto [it, fresh] = agents_.try_emplace(c.agent_id(), Agent{c.role(), c.side(), std::max<uint32_t>(1, c.period_ticks())});
+    auto [it, fresh] = agents_.try_emplace(
+        c.agent_id(), Agent{c.role(), c.side(), std::max<uint32_t>(1, c.period_ticks())});
     Agent& a = it->second;
     if (fresh) service::log(kName, "agent " + c.agent_id() + " registered");
     if (c.kind() == 3) paused_ = true;
     if (c.kind() == 4) paused_ = false;
     if (c.kind() != 2) return;
     // An ack of a tick this simulator did not publish (a previous run's) is stale.
-    if (c.tick() > tick) return drops_.drop("sim_control ack of tick " + std::to_string(c.tick()) + " > current " + std::to_string(tick));
-    if (a.answered_tick != UINT64_MAX && c.tick() <= a.answered_tick && a.answered_tick <= tick) return;
+    if (c.tick() > tick)
+      return drops_.drop("sim_control ack of tick " + std::to_string(c.tick()) + " > current " +
+                         std::to_string(tick));
+    if (a.answered_tick != UINT64_MAX && c.tick() <= a.answered_tick && a.answered_tick <= tick)
+      return;
     a.answered_tick = c.tick();
     a.lost = false;
+    const bool places_ball = c.action() == 1 || (c.action() == 3 && c.ball_in_play());
+    const double r = model_.ball_radius_m;
+    if (places_ball &&
+        (!(std::isfinite(c.x_m()) && std::isfinite(c.y_m()) && std::isfinite(c.vx_mps()) &&
+           std::isfinite(c.vy_mps())) ||
+         std::abs(c.x_m()) > model_.half_length_m - r ||
+         std::abs(c.y_m()) > model_.half_width_m - r || std::hypot(c.vx_mps(), c.vy_mps()) > 20.0))
+      return drops_.drop("ball placed outside the field, not finite, or faster than 20 m/s");
     if (c.action() == 1) {
-      const double r = model_.ball_radius_m;
-      if (!(std::isfinite(c.x_m()) && std::isfinite(c.y_m()) && std::isfinite(c.vx_mps()) && std::isfinite(c.vy_mps())) ||
-          std::abs(c.x_m()) > model_.half_length_m - r || std::abs(c.y_m()) > model_.half_width_m - r ||
-          std::hypot(c.vx_mps(), c.vy_mps()) > 20.0)
-        return drops_.drop("place_ball outside the field or faster than 20 m/s");
       sim2d::place_ball(state_, c.x_m(), c.y_m(), c.vx_mps(), c.vy_mps());
     } else if (c.action() == 2) {
       state_.ball.in_play = false;
+    } else if (c.action() == 3) {
+      reset_to(c);
+    } else if (c.action() != 0) {
+      drops_.drop("sim_control action " + std::to_string(c.action()) + " is unknown (0..3)");
     }
+  }
+
+  // An experiment's reset: a fresh table (score 0, rods at rest and holding) in the given
+  // state. Table time and ticks go on, so agents and the recording keep one clock.
+  void reset_to(const msg::SimControl& c) {
+    for (int r = 0; r < sim2d::kRods; ++r)
+      if (!std::isfinite(c.rod_lateral_m()[r]) || !std::isfinite(c.rod_angle_rad()[r]))
+        return drops_.drop("reset with a non-finite position for " + sim2d::rod_id(r));
+    const double t = state_.time_s;
+    const uint64_t steps = state_.step_count;
+    state_ = sim2d::initial_state(model_);
+    state_.time_s = t;
+    state_.step_count = steps;
+    for (int r = 0; r < sim2d::kRods; ++r)
+      sim2d::place_rod(model_, state_, r, c.rod_lateral_m()[r], c.rod_angle_rad()[r]);
+    if (c.ball_in_play()) sim2d::place_ball(state_, c.x_m(), c.y_m(), c.vx_mps(), c.vy_mps());
+    commands_ = sim2d::hold_all();
+    service::log(kName, "reset by " + c.agent_id());
   }
 
   void advance() {
@@ -237,7 +280,8 @@ class Simulator {
     for (int side = 0; side < 2; ++side)
       if (state_.time_s - last_motor_time_[side] > o_.motor_watchdog_s)
         for (int r = 0; r < 4; ++r)
-          commands_[side * 4 + r] = {sim2d::AxisCommand::hold_position(), sim2d::AxisCommand::hold_position()};
+          commands_[side * 4 + r] = {sim2d::AxisCommand::hold_position(),
+                                     sim2d::AxisCommand::hold_position()};
     for (int i = 0; i < o_.common.tick_steps; ++i) sim2d::step(model_, state_, commands_, &events_);
   }
 
@@ -250,12 +294,13 @@ class Simulator {
       return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
     };
     char line[256];
-    std::snprintf(line, sizeof line,
-                  "lockstep: %.0f ticks/s, %.0f decision ticks/s; wait per decision tick median %.1f us "
-                  "p99 %.1f us (n %zu); per other tick median %.1f us p99 %.1f us (n %zu)",
-                  ticks / wall_s, ticks / wall_s / o_.common.decision_ticks, pct(decision_waits_us_, 0.5),
-                  pct(decision_waits_us_, 0.99), decision_waits_us_.size(), pct(tick_waits_us_, 0.5),
-                  pct(tick_waits_us_, 0.99), tick_waits_us_.size());
+    std::snprintf(
+        line, sizeof line,
+        "lockstep: %.0f ticks/s, %.0f decision ticks/s; wait per decision tick median %.1f us "
+        "p99 %.1f us (n %zu); per other tick median %.1f us p99 %.1f us (n %zu)",
+        ticks / wall_s, ticks / wall_s / o_.common.decision_ticks, pct(decision_waits_us_, 0.5),
+        pct(decision_waits_us_, 0.99), decision_waits_us_.size(), pct(tick_waits_us_, 0.5),
+        pct(tick_waits_us_, 0.99), tick_waits_us_.size());
     service::log(kName, line);
   }
 
@@ -299,17 +344,23 @@ int main(int argc, char** argv) {
   app.add_option("--clock", o.clock, "lockstep (as fast as the slowest agent) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
-  app.add_option("--lockstep-timeout-s", o.lockstep_timeout_s, "wall time an agent may take to answer a tick")
+  app.add_option("--lockstep-timeout-s", o.lockstep_timeout_s,
+                 "wall time an agent may take to answer a tick")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--motor-watchdog-s", o.motor_watchdog_s, "a side's rods hold after this long without motor commands")
+  app.add_option("--motor-watchdog-s", o.motor_watchdog_s,
+                 "a side's rods hold after this long without motor commands")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--duration-s", o.duration_s, "stop after this much simulated time (0: never)")->check(CLI::NonNegativeNumber);
-  app.add_option("--wait-agents", o.wait_agents, "start once this many controls and referees registered")
+  app.add_option("--duration-s", o.duration_s, "stop after this much simulated time (0: never)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--wait-readers", o.wait_readers, "start once this many table_state readers matched (observers)")
+  app.add_option("--wait-agents", o.wait_agents,
+                 "start once this many controls and referees registered")
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("--serve", o.serve_at_start, "put a ball in play at the start (else the referee serves)");
+  app.add_option("--wait-readers", o.wait_readers,
+                 "start once this many table_state readers matched (observers)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--serve", o.serve_at_start,
+               "put a ball in play at the start (else the referee serves)");
   return service::run_service(kName, argc, argv, app, [&] { return Simulator(o).run(); });
 }

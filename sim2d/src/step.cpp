@@ -54,7 +54,9 @@ std::string describe(const Event& e) {
     case EventType::Released:
       std::snprintf(buf, sizeof buf, "%8.3f s  released by %s figure %d (%s)", e.time_s,
                     rod_id(e.rod).c_str(), e.figure,
-                    e.value == 0 ? "lifted" : e.value == 1 ? "slipped" : "squeezed out");
+                    e.value == 0   ? "lifted"
+                    : e.value == 1 ? "slipped"
+                                   : "squeezed out");
       break;
     default:
       std::snprintf(buf, sizeof buf, "%8.3f s  %s %s figure %d (%.2f m/s)", e.time_s,
@@ -184,8 +186,7 @@ void follow_pin(const TableModel& m, TableState& s, double dt, std::vector<Event
   // pressed ball squirts from under a real figure: off along the contact normal.
   b.pin_press_s = pressed ? b.pin_press_s + dt : 0.0;
   if (b.pin_press_s >= m.config.pin.squeeze_time_s) {
-    const detail::FootContact fc =
-        foot_contact(m, phi, b.x_m - (m.rods[f.rod].x_m + f.x_offset_m));
+    const detail::FootContact fc = foot_contact(m, phi, b.x_m - (m.rods[f.rod].x_m + f.x_offset_m));
     b.vx_mps = std::copysign(m.config.pin.squeeze_speed_mps, fc.normal_x);
     release(s, m, events, t, 2);
     b.squeezed_by = fig;
@@ -200,7 +201,8 @@ void capture_or_bounce(const TableModel& m, TableState& s, std::vector<Event>* e
   BallState& b = s.ball;
   const double touch = contact_distance(m);
   const double cone_cos = std::cos(2 * std::atan(m.config.pin.jam_friction));
-  if (b.squeezed_by >= 0 && !near_rod_x(m, m.figures[b.squeezed_by].rod, b.x_m, 0.005)) b.squeezed_by = -1;
+  if (b.squeezed_by >= 0 && !near_rod_x(m, m.figures[b.squeezed_by].rod, b.x_m, 0.005))
+    b.squeezed_by = -1;
   for (int rod = 0; rod < kRods; ++rod) {
     if (!near_rod_x(m, rod, b.x_m, 0.005)) continue;
     const RodModel& rm = m.rods[rod];
@@ -267,10 +269,13 @@ void keep_inside_walls(const TableModel& m, BallState& b) {
     pos = side * limit;
     if (vel * side > 0) vel = -e * vel;
   };
-  if (std::abs(b.y_m) > y_max && std::abs(b.x_m) <= m.half_length_m) push_back(b.y_m, b.vy_mps, y_max);
-  if (!in_mouth && std::abs(b.x_m) > m.half_length_m - r) push_back(b.x_m, b.vx_mps, m.half_length_m - r);
+  if (std::abs(b.y_m) > y_max && std::abs(b.x_m) <= m.half_length_m)
+    push_back(b.y_m, b.vy_mps, y_max);
+  if (!in_mouth && std::abs(b.x_m) > m.half_length_m - r)
+    push_back(b.x_m, b.vx_mps, m.half_length_m - r);
   if (in_mouth && std::abs(b.x_m) > m.half_length_m) {  // in a pocket
-    if (std::abs(b.y_m) > m.goal_half_width_m - r) push_back(b.y_m, b.vy_mps, m.goal_half_width_m - r);
+    if (std::abs(b.y_m) > m.goal_half_width_m - r)
+      push_back(b.y_m, b.vy_mps, m.goal_half_width_m - r);
     if (std::abs(b.x_m) > m.half_length_m + m.goal_depth_m - r)
       push_back(b.x_m, b.vx_mps, m.half_length_m + m.goal_depth_m - r);
   }
@@ -422,7 +427,8 @@ void step(const TableModel& m, TableState& s, const MotorCommands& commands,
     }
 
     // A goal once the whole ball is past the line, through the mouth.
-    if (std::abs(b.x_m) > m.half_length_m + m.ball_radius_m && std::abs(b.y_m) < m.goal_half_width_m) {
+    if (std::abs(b.x_m) > m.half_length_m + m.ball_radius_m &&
+        std::abs(b.y_m) < m.goal_half_width_m) {
       const int scorer = b.x_m < 0 ? 1 : 0;
       ++s.score[scorer];
       emit(events, {EventType::Goal, t, -1, -1, scorer, std::hypot(b.vx_mps, b.vy_mps)});

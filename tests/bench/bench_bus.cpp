@@ -12,8 +12,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -76,7 +76,8 @@ int pong() {
 int echo_player(const std::string& side_name) {
   const int side = side_name == "home" ? 0 : 1;
   bus::Participant p("bench-player." + side_name);
-  bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> commands(p, bus::rod_command_topic(side));
+  bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> commands(p,
+                                                                     bus::rod_command_topic(side));
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control(p, bus::kSimControlTopic);
   msg::SimControl reg;
   reg.table_id("bench");
@@ -85,21 +86,22 @@ int echo_player(const std::string& side_name) {
   reg.side(static_cast<uint8_t>(side));
   reg.period_ticks(2);
   // Answers on the reader's thread, as foos-opponent does.
-  bus::Reader<msg::TableState, msg::TableStatePubSubType> reader(p, bus::kTableStateTopic, [&](msg::TableState&& s) {
-    if (s.tick() % 2 != 0) return;
-    msg::RodCommands c;
-    c.table_id("bench");
-    c.agent_id(reg.agent_id());
-    c.tick(s.tick());
-    for (int role = 0; role < 4; ++role) {
-      control::RodCommand rc;
-      rc.mode = control::Mode::Target;
-      rc.lateral = 0.5 * std::sin(s.time_s() * 3 + role);
-      rc.rotary = 0.3 * std::cos(s.time_s() * 2 + role);
-      c.rods().push_back(service::encode(role, rc));
-    }
-    commands.write(c);
-  });
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> reader(
+      p, bus::kTableStateTopic, [&](msg::TableState&& s) {
+        if (s.tick() % 2 != 0) return;
+        msg::RodCommands c;
+        c.table_id("bench");
+        c.agent_id(reg.agent_id());
+        c.tick(s.tick());
+        for (int role = 0; role < 4; ++role) {
+          control::RodCommand rc;
+          rc.mode = control::Mode::Target;
+          rc.lateral = 0.5 * std::sin(s.time_s() * 3 + role);
+          rc.rotary = 0.3 * std::cos(s.time_s() * 2 + role);
+          c.rods().push_back(service::encode(role, rc));
+        }
+        commands.write(c);
+      });
   control.write(reg);
   while (!bus::Shutdown::wait_for(100ms)) {
   }
@@ -129,7 +131,8 @@ PingResult ping(const std::string& log_dir) {
     out.write(m);
     while (replies.pop(r, 1s) && r.tick() != i) {
     }
-    if (i >= 200) rtt.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+    if (i >= 200)
+      rtt.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
   }
   kill(child, SIGTERM);
   waitpid(child, nullptr, 0);
@@ -155,11 +158,14 @@ double in_process_decisions_per_s() {
 
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "--pong") return bus::Shutdown::install(), pong();
-  if (argc > 2 && std::string(argv[1]) == "--echo-player") return bus::Shutdown::install(), echo_player(argv[2]);
+  if (argc > 2 && std::string(argv[1]) == "--echo-player")
+    return bus::Shutdown::install(), echo_player(argv[2]);
   const double table_s = argc > 1 ? std::atof(argv[1]) : 20.0;
   if (!(table_s > 0)) return std::fprintf(stderr, "usage: bench_bus [table seconds > 0]\n"), 2;
-  if (!std::getenv("FASTDDS_DEFAULT_PROFILES_FILE")) setenv("FASTDDS_DEFAULT_PROFILES_FILE", FOOS_DDS_PROFILE, 1);
-  if (!std::getenv("FOOS_DOMAIN")) setenv("FOOS_DOMAIN", std::to_string(150 + getpid() % 50).c_str(), 1);
+  if (!std::getenv("FASTDDS_DEFAULT_PROFILES_FILE"))
+    setenv("FASTDDS_DEFAULT_PROFILES_FILE", FOOS_DDS_PROFILE, 1);
+  if (!std::getenv("FOOS_DOMAIN"))
+    setenv("FOOS_DOMAIN", std::to_string(150 + getpid() % 50).c_str(), 1);
   const std::string logs = "/tmp";
   bus::Shutdown::install();
 
@@ -168,13 +174,15 @@ int main(int argc, char** argv) {
   const std::string bin = FOOS_BIN_DIR;
   std::vector<pid_t> agents;
   for (const char* side : {"home", "away"}) {
-    agents.push_back(spawn({bin + "/foos-control", "--table-id", "bench", "--side", side}, logs + "/bench_control_" + side + ".log"));
-    agents.push_back(spawn({self_exe(), "--echo-player", side}, logs + "/bench_player_" + side + ".log"));
+    agents.push_back(spawn({bin + "/foos-control", "--table-id", "bench", "--side", side},
+                           logs + "/bench_control_" + side + ".log"));
+    agents.push_back(
+        spawn({self_exe(), "--echo-player", side}, logs + "/bench_player_" + side + ".log"));
   }
   std::this_thread::sleep_for(1s);  // the players register with the controls before tick 0
   const std::string sim_log = logs + "/bench_sim.log";
-  const pid_t sim = spawn({bin + "/foos-sim", "--table-id", "bench", "--wait-agents", "2", "--serve", "--duration-s",
-                           std::to_string(table_s)},
+  const pid_t sim = spawn({bin + "/foos-sim", "--table-id", "bench", "--wait-agents", "2",
+                           "--serve", "--duration-s", std::to_string(table_s)},
                           sim_log);
   waitpid(sim, nullptr, 0);
   for (pid_t a : agents) kill(a, SIGTERM);
@@ -187,7 +195,8 @@ int main(int argc, char** argv) {
   double ticks = 0, decisions = 0, dmed = 0, dp99 = 0, tmed = 0, tp99 = 0;
   size_t dn = 0, tn = 0;
   if (std::sscanf(stats.c_str(),
-                  "foos-sim: lockstep: %lf ticks/s, %lf decision ticks/s; wait per decision tick median %lf us p99 %lf us "
+                  "foos-sim: lockstep: %lf ticks/s, %lf decision ticks/s; wait per decision tick "
+                  "median %lf us p99 %lf us "
                   "(n %zu); per other tick median %lf us p99 %lf us (n %zu)",
                   &ticks, &decisions, &dmed, &dp99, &dn, &tmed, &tp99, &tn) != 8) {
     std::fprintf(stderr, "bench_bus: no lockstep line in %s\n", sim_log.c_str());
@@ -195,13 +204,20 @@ int main(int argc, char** argv) {
   }
   const double in_proc = in_process_decisions_per_s();
   std::printf("%-58s %12s %12s %10s\n", "case", "median", "p99", "ratio");
-  std::printf("%-58s %10.1f us %10.1f us %10s\n", "raw DDS ping-pong round trip, 2 processes", raw.median_us, raw.p99_us, "1.00");
-  std::printf("%-58s %10.1f us %10.1f us %10.2f\n", "closed loop sim -> player -> control -> sim (decision tick)", dmed, dp99,
+  std::printf("%-58s %10.1f us %10.1f us %10s\n", "raw DDS ping-pong round trip, 2 processes",
+              raw.median_us, raw.p99_us, "1.00");
+  std::printf("%-58s %10.1f us %10.1f us %10.2f\n",
+              "closed loop sim -> player -> control -> sim (decision tick)", dmed, dp99,
               dmed / raw.median_us);
-  std::printf("%-58s %10.1f us %10.1f us %10.2f\n", "control tick sim -> control -> sim", tmed, tp99, tmed / raw.median_us);
-  std::printf("%-58s %12.0f %12s %10s\n", "lockstep decision ticks/s over DDS (2 controls, 2 players)", decisions, "", "");
-  std::printf("%-58s %12.0f %12s %10.3f\n", "in-process decision ticks/s (20 physics steps each)", in_proc, "", decisions / in_proc);
+  std::printf("%-58s %10.1f us %10.1f us %10.2f\n", "control tick sim -> control -> sim", tmed,
+              tp99, tmed / raw.median_us);
+  std::printf("%-58s %12.0f %12s %10s\n",
+              "lockstep decision ticks/s over DDS (2 controls, 2 players)", decisions, "", "");
+  std::printf("%-58s %12.0f %12s %10.3f\n", "in-process decision ticks/s (20 physics steps each)",
+              in_proc, "", decisions / in_proc);
   std::printf("%-58s %12.1f\n", "lockstep speed, x real time (50 Hz decisions)", decisions / 50.0);
-  std::printf("(%zu pings, %zu decision ticks, %zu control ticks; 10 physics steps per control tick)\n", raw.n, dn, tn);
+  std::printf(
+      "(%zu pings, %zu decision ticks, %zu control ticks; 10 physics steps per control tick)\n",
+      raw.n, dn, tn);
   return 0;
 }

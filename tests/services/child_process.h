@@ -20,7 +20,9 @@ extern char** environ;
 
 namespace foos::testing {
 
-inline std::string bin(const std::string& name) { return std::string(FOOS_BIN_DIR) + "/" + name; }
+inline std::string bin(const std::string& name) {
+  return std::string(FOOS_BIN_DIR) + "/" + name;
+}
 
 // Each test binary picks a domain from its own pid, so ctest -j runs never share one.
 inline void use_private_domain(int offset = 0) {

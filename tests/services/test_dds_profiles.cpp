@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-
 #include <filesystem>
 
 namespace {
@@ -13,8 +12,10 @@ TEST(DdsProfiles, EveryShippedProfileLoads) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".xml") continue;
     ++files;
-    EXPECT_EQ(eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(entry.path().string()),
-              ReturnCode_t::RETCODE_OK)
+    EXPECT_EQ(
+        eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(
+            entry.path().string()),
+        ReturnCode_t::RETCODE_OK)
         << entry.path();
   }
   EXPECT_GE(files, 3);

@@ -26,15 +26,18 @@ long long number_after(const std::string& text, const std::string& prefix) {
 class Match : public ::testing::Test {
  protected:
   void SetUp() override {
-    testing::use_private_domain(1000 + ::testing::UnitTest::GetInstance()->current_test_info()->line());
+    testing::use_private_domain(1000 +
+                                ::testing::UnitTest::GetInstance()->current_test_info()->line());
     out_ = ::testing::TempDir() + "match-" + std::to_string(getpid()) + "-" +
            ::testing::UnitTest::GetInstance()->current_test_info()->name();
     std::filesystem::remove_all(out_);
     std::filesystem::create_directories(out_);
   }
   std::vector<std::string> up(const std::vector<std::string>& sets) {
-    std::vector<std::string> argv = {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match.yaml",
-                                     "--set", "OUT=" + out_, "--set", "TABLE_ID=t"};
+    std::vector<std::string> argv = {
+        bin("foos"), "up",          std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match.yaml",
+        "--set",     "OUT=" + out_, "--set",
+        "TABLE_ID=t"};
     for (const auto& s : sets) argv.push_back("--set"), argv.push_back(s);
     return argv;
   }
@@ -46,7 +49,8 @@ TEST_F(Match, LockstepMatchEndsWithGoalsAndTheRecordingHoldsEverySample) {
   ASSERT_EQ(cluster.wait(120s), 0) << cluster.output();
   const std::string log = cluster.output();
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(log, m, std::regex("final score: home (\\d+) : (\\d+) away"))) << log;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("final score: home (\\d+) : (\\d+) away")))
+      << log;
   const int goals = std::stoi(m[1]) + std::stoi(m[2]);
   // Strong against weak scores about 2 goals a minute in-process (control/PLAYERS.md): in
   // 150 s at least one goal.
@@ -79,26 +83,35 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
   // Wait for a goal, then kill -9 the referee.
   std::string log;
   int home_at_kill = -1, away_at_kill = -1;
-  ASSERT_TRUE(eventually([&] {
-    log = cluster.output();
-    std::smatch m;
-    if (!std::regex_search(log, m, std::regex("goal (home|away) \\((\\d+):(\\d+)\\)"))) return false;
-    home_at_kill = std::stoi(m[2]), away_at_kill = std::stoi(m[3]);
-    return true;
-  }, 90s)) << log;
+  ASSERT_TRUE(eventually(
+      [&] {
+        log = cluster.output();
+        std::smatch m;
+        if (!std::regex_search(log, m, std::regex("goal (home|away) \\((\\d+):(\\d+)\\)")))
+          return false;
+        home_at_kill = std::stoi(m[2]), away_at_kill = std::stoi(m[3]);
+        return true;
+      },
+      90s))
+      << log;
   const long long pid = number_after(log, "referee: started, pid ");
   ASSERT_GT(pid, 0) << log;
   ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0);
   // The launcher restarts it; it resumes with the score the table kept.
-  ASSERT_TRUE(eventually([&] {
-    log = cluster.output();
-    return log.find("resumed the match") != std::string::npos;
-  }, 30s)) << log;
+  ASSERT_TRUE(eventually(
+      [&] {
+        log = cluster.output();
+        return log.find("resumed the match") != std::string::npos;
+      },
+      30s))
+      << log;
   ASSERT_EQ(cluster.wait(120s), 0) << log;
   log = cluster.output();
   std::smatch resumed, final_score;
-  ASSERT_TRUE(std::regex_search(log, resumed, std::regex("resumed the match from [^:]*: home (\\d+) : (\\d+) away")));
-  ASSERT_TRUE(std::regex_search(log, final_score, std::regex("final score: home (\\d+) : (\\d+) away")));
+  ASSERT_TRUE(std::regex_search(
+      log, resumed, std::regex("resumed the match from [^:]*: home (\\d+) : (\\d+) away")));
+  ASSERT_TRUE(
+      std::regex_search(log, final_score, std::regex("final score: home (\\d+) : (\\d+) away")));
   // No goal lost: the score at the restart is at least the one before the kill, and the final
   // one at least that.
   EXPECT_GE(std::stoi(resumed[1]), home_at_kill);

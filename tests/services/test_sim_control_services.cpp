@@ -16,8 +16,8 @@ namespace foos {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::ChildProcess;
 using testing::bin;
+using testing::ChildProcess;
 using testing::eventually;
 
 // The test's own view of the bus: the last table state per table, the last diagnostics per
@@ -29,17 +29,20 @@ class Bus {
   std::map<std::string, msg::TableState> states;
   std::map<std::string, msg::Diagnostics> diagnostics;
   std::vector<msg::TableState> history;  // of table "t1"
-  bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader{p, bus::kTableStateTopic, [this](msg::TableState&& m) {
-    std::lock_guard l(mutex);
-    if (m.table_id() == "t1") history.push_back(m);
-    states[m.table_id()] = std::move(m);
-  }};
-  bus::Reader<msg::Diagnostics, msg::DiagnosticsPubSubType> diag_reader{p, bus::kDiagnosticsTopic, [this](msg::Diagnostics&& m) {
-    std::lock_guard l(mutex);
-    diagnostics[m.process() + "@" + m.table_id()] = std::move(m);
-  }};
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader{
+      p, bus::kTableStateTopic, [this](msg::TableState&& m) {
+        std::lock_guard l(mutex);
+        if (m.table_id() == "t1") history.push_back(m);
+        states[m.table_id()] = std::move(m);
+      }};
+  bus::Reader<msg::Diagnostics, msg::DiagnosticsPubSubType> diag_reader{
+      p, bus::kDiagnosticsTopic, [this](msg::Diagnostics&& m) {
+        std::lock_guard l(mutex);
+        diagnostics[m.process() + "@" + m.table_id()] = std::move(m);
+      }};
   bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> motor{p, bus::kMotorCommandTopic};
-  bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> home_commands{p, bus::rod_command_topic(0)};
+  bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> home_commands{
+      p, bus::rod_command_topic(0)};
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> sim_control{p, bus::kSimControlTopic};
 
   std::optional<msg::TableState> state(const std::string& table) {
@@ -68,7 +71,8 @@ msg::MotorCommand motor(const std::string& table, int side, float lateral_u, int
   return m;
 }
 
-msg::RodCommands rod_command(const std::string& table, int role, int mode, double lateral, double rotary = 0, uint64_t tick = 0) {
+msg::RodCommands rod_command(const std::string& table, int role, int mode, double lateral,
+                             double rotary = 0, uint64_t tick = 0) {
   msg::RodCommands m;
   m.table_id(table);
   m.agent_id("test-player");
@@ -84,13 +88,16 @@ msg::RodCommands rod_command(const std::string& table, int role, int mode, doubl
 
 class Services : public ::testing::Test {
  protected:
-  void SetUp() override { testing::use_private_domain(::testing::UnitTest::GetInstance()->random_seed() + line_); }
+  void SetUp() override {
+    testing::use_private_domain(::testing::UnitTest::GetInstance()->random_seed() + line_);
+  }
   int line_ = __LINE__;
   std::string log(const std::string& name) { return ::testing::TempDir() + name + ".log"; }
 };
 
 TEST_F(Services, BadMotorCommandsAreDroppedCountedAndNeverObeyed) {
-  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"}, log("sim_bad_motor"));
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"},
+                   log("sim_bad_motor"));
   Bus b;
   ASSERT_TRUE(eventually([&] { return b.state("t1").has_value(); })) << sim.output();
   ASSERT_TRUE(b.motor.wait_for_readers(1, 5000ms));
@@ -101,7 +108,8 @@ TEST_F(Services, BadMotorCommandsAreDroppedCountedAndNeverObeyed) {
   b.motor.write(motor("t1", 7, 0.5f));
   b.motor.write(motor("elsewhere", 0, 0.5f));
   // Five bad samples: five drops in the simulator's diagnostics (published once a second).
-  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t1") == 5; }, 5s)) << b.dropped("foos-sim@t1");
+  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t1") == 5; }, 5s))
+      << b.dropped("foos-sim@t1");
   const msg::TableState s = *b.state("t1");
   for (const auto& rod : s.rods()) EXPECT_EQ(rod.lateral().position(), 0.0);
   EXPECT_TRUE(sim.running());
@@ -111,23 +119,27 @@ TEST_F(Services, BadMotorCommandsAreDroppedCountedAndNeverObeyed) {
 }
 
 TEST_F(Services, BadRodCommandsAreDroppedByControlAndGoodOnesObeyed) {
-  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"}, log("sim_bad_rod"));
-  ChildProcess control({bin("foos-control"), "--table-id", "t1", "--side", "home"}, log("control_bad_rod"));
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"},
+                   log("sim_bad_rod"));
+  ChildProcess control({bin("foos-control"), "--table-id", "t1", "--side", "home"},
+                       log("control_bad_rod"));
   Bus b;
   ASSERT_TRUE(eventually([&] { return b.state("t1").has_value(); })) << sim.output();
   ASSERT_TRUE(b.home_commands.wait_for_readers(1, 5000ms)) << control.output();
-  b.home_commands.write(rod_command("t1", 7, 1, 0.5));                // no such rod
-  b.home_commands.write(rod_command("t1", 3, 9, 0.5));                // no such mode
-  b.home_commands.write(rod_command("t1", 3, 1, std::nan("")));       // power NaN
-  b.home_commands.write(rod_command("t1", 3, 2, 2.0));                // discrete 2
-  b.home_commands.write(rod_command("t1", 3, 3, 1.5, 0.0));           // target beyond travel
-  b.home_commands.write(rod_command("other", 3, 1, 0.5));             // another table
+  b.home_commands.write(rod_command("t1", 7, 1, 0.5));           // no such rod
+  b.home_commands.write(rod_command("t1", 3, 9, 0.5));           // no such mode
+  b.home_commands.write(rod_command("t1", 3, 1, std::nan("")));  // power NaN
+  b.home_commands.write(rod_command("t1", 3, 2, 2.0));           // discrete 2
+  b.home_commands.write(rod_command("t1", 3, 3, 1.5, 0.0));      // target beyond travel
+  b.home_commands.write(rod_command("other", 3, 1, 0.5));        // another table
   EXPECT_TRUE(eventually([&] { return b.dropped("foos-control.home@t1") == 6; }, 5s))
-      << b.dropped("foos-control.home@t1") << "\n" << control.output();
+      << b.dropped("foos-control.home@t1") << "\n"
+      << control.output();
   const double x0 = b.state("t1")->rods()[3].lateral().position();
   EXPECT_EQ(x0, 0.0);
   // A good one moves the attack rod (0.3 of 3.5 m/s for 0.1 s: ~0.1 m, travel-limited).
-  for (int i = 0; i < 10; ++i) b.home_commands.write(rod_command("t1", 3, 1, 0.3)), std::this_thread::sleep_for(10ms);
+  for (int i = 0; i < 10; ++i)
+    b.home_commands.write(rod_command("t1", 3, 1, 0.3)), std::this_thread::sleep_for(10ms);
   EXPECT_TRUE(eventually([&] { return b.state("t1")->rods()[3].lateral().position() > 0.02; }, 3s));
   control.kill(SIGTERM);
   EXPECT_EQ(control.wait(), 0) << control.output();
@@ -139,21 +151,29 @@ TEST_F(Services, TwoTablesInOneDomainDoNotSeeEachOthersCommands) {
   Bus b;
   ASSERT_TRUE(eventually([&] { return b.state("t-a").has_value() && b.state("t-b").has_value(); }));
   ASSERT_TRUE(b.motor.wait_for_readers(2, 5000ms));
-  for (int i = 0; i < 30; ++i) b.motor.write(motor("t-a", 0, 0.5f)), std::this_thread::sleep_for(10ms);
-  EXPECT_TRUE(eventually([&] { return b.state("t-a")->rods()[3].lateral().position() > 0.02; }, 3s));
+  for (int i = 0; i < 30; ++i)
+    b.motor.write(motor("t-a", 0, 0.5f)), std::this_thread::sleep_for(10ms);
+  EXPECT_TRUE(
+      eventually([&] { return b.state("t-a")->rods()[3].lateral().position() > 0.02; }, 3s));
   EXPECT_EQ(b.state("t-b")->rods()[3].lateral().position(), 0.0);
   // t-b counted t-a's commands as not its own.
-  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t-b") >= 30; }, 3s)) << b.dropped("foos-sim@t-b");
+  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t-b") >= 30; }, 3s))
+      << b.dropped("foos-sim@t-b");
 }
 
 TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
-  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "lockstep", "--lockstep-timeout-s", "0.5", "--wait-agents", "2"}, log("sim_kill"));
-  ChildProcess home({bin("foos-control"), "--table-id", "t1", "--side", "home"}, log("control_kill_home"));
-  ChildProcess away({bin("foos-control"), "--table-id", "t1", "--side", "away"}, log("control_kill_away"));
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "lockstep",
+                    "--lockstep-timeout-s", "0.5", "--wait-agents", "2"},
+                   log("sim_kill"));
+  ChildProcess home({bin("foos-control"), "--table-id", "t1", "--side", "home"},
+                    log("control_kill_home"));
+  ChildProcess away({bin("foos-control"), "--table-id", "t1", "--side", "away"},
+                    log("control_kill_away"));
   Bus b;
   ASSERT_TRUE(b.home_commands.wait_for_readers(1, 5000ms));
-  // A lockstep player for home: it answers every 2nd tick (each decision), sliding the attack rod back and forth
-  // (0.35 m/s for 0.2 s each way: well inside the travel, so the rod never holds on its own).
+  // A lockstep player for home: it answers every 2nd tick (each decision), sliding the attack rod
+  // back and forth (0.35 m/s for 0.2 s each way: well inside the travel, so the rod never holds on
+  // its own).
   msg::SimControl reg;
   reg.table_id("t1");
   reg.agent_id("test-player");
@@ -169,17 +189,29 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
       auto s = b.state("t1");
       if (s && s->tick() % 2 == 0 && s->tick() != answered) {
         answered = s->tick();
-        b.home_commands.write(rod_command("t1", 3, 1, (s->tick() / 20) % 2 ? 0.1 : -0.1, 0, s->tick()));
+        b.home_commands.write(
+            rod_command("t1", 3, 1, (s->tick() / 20) % 2 ? 0.1 : -0.1, 0, s->tick()));
       }
       std::this_thread::sleep_for(50us);
     }
   });
   // Let the match run 2 s of table time with the rod moving, then kill the home control.
-  ASSERT_TRUE(eventually([&] { auto s = b.state("t1"); return s && s->time_s() > 2.0; }, 20s)) << sim.output();
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto s = b.state("t1");
+        return s && s->time_s() > 2.0;
+      },
+      20s))
+      << sim.output();
   ASSERT_FALSE(b.state("t1")->rods()[3].lateral().holding());
   home.kill(SIGKILL);
   home.wait();
-  ASSERT_TRUE(eventually([&] { auto s = b.state("t1"); return s && s->rods()[3].lateral().holding() && s->rods()[3].lateral().velocity() == 0; }, 10s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto s = b.state("t1");
+        return s && s->rods()[3].lateral().holding() && s->rods()[3].lateral().velocity() == 0;
+      },
+      10s));
   stop = true;
   player.join();
   // In table time: from the last state with the rod driven to the first with it holding.
@@ -194,8 +226,53 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
     }
   // The simulator's motor watchdog (0.05 s) plus the actuation latency (0.01 s) and a tick.
   EXPECT_GT(first_held, 2.0);
-  EXPECT_LE(first_held - last_driven, 0.05 + 0.01 + 0.010 + 1e-9) << first_held << " " << last_driven;
+  EXPECT_LE(first_held - last_driven, 0.05 + 0.01 + 0.010 + 1e-9)
+      << first_held << " " << last_driven;
   EXPECT_TRUE(sim.running()) << "the simulator must go on without the dead control";
+}
+
+TEST_F(Services, ResetPutsTheTableInTheGivenState) {
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"}, log("sim_reset"));
+  Bus b;
+  ASSERT_TRUE(eventually([&] { return b.state("t1").has_value(); })) << sim.output();
+  ASSERT_TRUE(b.sim_control.wait_for_readers(1, 5000ms));
+  msg::SimControl c;
+  c.table_id("t1");
+  c.agent_id("experiment");
+  c.kind(2);
+  c.role(3);
+  c.action(3);
+  c.ball_in_play(true);
+  c.x_m(0.3);
+  c.y_m(0.1);
+  c.vx_mps(0.0);
+  c.vy_mps(0.0);
+  for (int r = 0; r < 8; ++r) c.rod_lateral_m()[r] = 0.01 * (r - 4), c.rod_angle_rad()[r] = 0.1 * r;
+  b.sim_control.write(c);
+  // The next states show it: ball at rest where placed, rods where asked (the ball is at rest,
+  // the rods hold, so exactly).
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto s = b.state("t1");
+        return s && s->ball().in_play();
+      },
+      5s))
+      << sim.output();
+  const msg::TableState s = *b.state("t1");
+  EXPECT_EQ(s.ball().x_m(), 0.3);
+  EXPECT_EQ(s.ball().y_m(), 0.1);
+  for (int r = 0; r < 8; ++r) {
+    EXPECT_EQ(s.rods()[r].lateral().position(), 0.01 * (r - 4)) << r;
+    EXPECT_EQ(s.rods()[r].rotary().position(), 0.1 * r) << r;
+  }
+  // A reset with a NaN is refused whole. (An action rides on the ack of the tick it answers; a
+  // second one for the same tick would be a duplicate.)
+  c.rod_angle_rad()[2] = std::nan("");
+  c.x_m(0.0);
+  c.tick(s.tick());
+  b.sim_control.write(c);
+  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t1") >= 1; }, 5s));
+  EXPECT_EQ(b.state("t1")->ball().x_m(), 0.3);
 }
 
 TEST_F(Services, MalformedTableFileIsRefusedAtStartWithTheKeyPath) {
@@ -203,10 +280,12 @@ TEST_F(Services, MalformedTableFileIsRefusedAtStartWithTheKeyPath) {
   std::ofstream(table) << "table:\n  rods:\n    - {id: home.goalie, travel_m: -0.1}\n";
   for (const char* service : {"foos-sim", "foos-control", "foos-opponent", "foos-referee"}) {
     std::vector<std::string> argv = {bin(service), "--table", table};
-    if (std::string(service) == "foos-control" || std::string(service) == "foos-opponent") argv.push_back("--side"), argv.push_back("home");
+    if (std::string(service) == "foos-control" || std::string(service) == "foos-opponent")
+      argv.push_back("--side"), argv.push_back("home");
     ChildProcess p(argv, log(std::string("bad_table_") + service));
     EXPECT_EQ(p.wait(10s), 2) << service << ": " << p.output();
-    EXPECT_NE(p.output().find("table.rods[0].travel_m: must be > 0, got -0.1"), std::string::npos) << service << ": " << p.output();
+    EXPECT_NE(p.output().find("table.rods[0].travel_m: must be > 0, got -0.1"), std::string::npos)
+        << service << ": " << p.output();
   }
 }
 

@@ -1,10 +1,10 @@
 #include "foos/bus/bus.h"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <pthread.h>
 
 #include <csignal>
 #include <cstdlib>
-#include <pthread.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <thread>
 
 namespace foos::bus {
@@ -35,7 +35,9 @@ void Shutdown::install() {
   });
 }
 
-bool Shutdown::requested() { return g_shutdown.load(); }
+bool Shutdown::requested() {
+  return g_shutdown.load();
+}
 
 void Shutdown::request() {
   {
@@ -52,14 +54,17 @@ bool Shutdown::wait_for(std::chrono::nanoseconds timeout) {
 
 Participant::Participant(const std::string& name, const std::string& profile_file) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
-  if (!profile_file.empty() && factory->load_XML_profiles_file(profile_file) != ReturnCode_t::RETCODE_OK)
+  if (!profile_file.empty() &&
+      factory->load_XML_profiles_file(profile_file) != ReturnCode_t::RETCODE_OK)
     throw std::runtime_error("cannot load the DDS profile file " + profile_file);
   int domain = 0;
   if (const char* d = std::getenv("FOOS_DOMAIN")) domain = std::atoi(d);
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(name);
   participant_ = factory->create_participant(domain, qos);
-  if (!participant_) throw std::runtime_error("cannot create the DDS participant (domain " + std::to_string(domain) + ")");
+  if (!participant_)
+    throw std::runtime_error("cannot create the DDS participant (domain " + std::to_string(domain) +
+                             ")");
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
 }

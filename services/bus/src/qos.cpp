@@ -44,8 +44,10 @@ TopicQos topic_qos(const std::string& topic) {
 
 template <class Q>
 void apply(const TopicQos& t, Q& q) {
-  q.reliability().kind = t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  q.reliability().kind =
+      t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind =
+      t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   if (t.depth == 0) {
     q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
     q.resource_limits().max_samples = 8 * 5000;

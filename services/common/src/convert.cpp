@@ -59,7 +59,8 @@ msg::TableState to_msg(const std::string& table_id, uint64_t tick, const sim2d::
   return m;
 }
 
-msg::RodFeedback feedback_msg(const std::string& table_id, uint64_t tick, const sim2d::TableState& s) {
+msg::RodFeedback feedback_msg(const std::string& table_id, uint64_t tick,
+                              const sim2d::TableState& s) {
   msg::RodFeedback m;
   m.table_id(table_id);
   m.tick(tick);
@@ -92,7 +93,8 @@ sim2d::TableState from_msg(const sim2d::TableModel& model, const msg::TableState
 std::vector<sim2d::Event> events_of(const msg::TableState& m) {
   std::vector<sim2d::Event> out;
   for (const msg::SimEvent& e : m.events())
-    out.push_back({static_cast<sim2d::EventType>(e.type()), e.time_s(), e.rod(), e.figure(), e.side(), e.value()});
+    out.push_back({static_cast<sim2d::EventType>(e.type()), e.time_s(), e.rod(), e.figure(),
+                   e.side(), e.value()});
   return out;
 }
 

@@ -8,9 +8,11 @@
 namespace foos::service {
 
 void add_common_options(CLI::App& app, CommonOptions& o) {
-  app.add_option("--table-id", o.table_id, "table (match) this process serves")->capture_default_str();
+  app.add_option("--table-id", o.table_id, "table (match) this process serves")
+      ->capture_default_str();
   app.add_option("--table", o.table_file, "table config YAML (default: SPEC.md's table)");
-  app.add_option("--seed", o.seed, "seed of the per-figure mechanical errors")->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of the per-figure mechanical errors")
+      ->capture_default_str();
   app.add_option("--dds-profile", o.dds_profile, "Fast DDS XML profile file (see deploy/dds/)");
   app.add_option("--tick-steps", o.tick_steps, "physics steps per lockstep tick")
       ->check(CLI::Range(1, 100))
@@ -21,8 +23,8 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
 }
 
 sim2d::TableModel load_model(const CommonOptions& o) {
-  const sim2d::TableConfig config =
-      o.table_file.empty() ? sim2d::TableConfig::defaults() : sim2d::load_table_config(o.table_file);
+  const sim2d::TableConfig config = o.table_file.empty() ? sim2d::TableConfig::defaults()
+                                                         : sim2d::load_table_config(o.table_file);
   return sim2d::build_model(config, o.seed);
 }
 
@@ -57,7 +59,8 @@ void DropCounter::drop(const std::string& reason) {
   auto& last = last_logged_[reason];
   if (now - last > std::chrono::seconds(1)) {
     last = now;
-    std::cerr << service_ << ": dropped (" << counts_[reason] << "x so far): " << reason << std::endl;
+    std::cerr << service_ << ": dropped (" << counts_[reason] << "x so far): " << reason
+              << std::endl;
   }
 }
 

@@ -306,6 +306,9 @@ pb::SimControl to_proto(const msg::SimControl& m) {
   p.set_y_m(m.y_m());
   p.set_vx_mps(m.vx_mps());
   p.set_vy_mps(m.vy_mps());
+  p.set_ball_in_play(m.ball_in_play());
+  copy_array(m.rod_lateral_m(), p.mutable_rod_lateral_m());
+  copy_array(m.rod_angle_rad(), p.mutable_rod_angle_rad());
   return p;
 }
 
@@ -323,6 +326,9 @@ msg::SimControl from_proto(const pb::SimControl& p) {
   m.y_m(p.y_m());
   m.vx_mps(p.vx_mps());
   m.vy_mps(p.vy_mps());
+  m.ball_in_play(p.ball_in_play());
+  copy_array(p.rod_lateral_m(), m.rod_lateral_m());
+  copy_array(p.rod_angle_rad(), m.rod_angle_rad());
   return m;
 }
 

@@ -24,9 +24,9 @@ struct RodState {
 struct BallState {
   double x_m = 0, y_m = 0;
   double vx_mps = 0, vy_mps = 0;
-  bool in_play = false;  // false once it dropped into a goal, until it is placed again
-  int pinned_by = -1;    // figure index holding it, or -1
-  double pin_dy_m = 0;   // ball y minus the pinning figure's y
+  bool in_play = false;    // false once it dropped into a goal, until it is placed again
+  int pinned_by = -1;      // figure index holding it, or -1
+  double pin_dy_m = 0;     // ball y minus the pinning figure's y
   double pin_press_s = 0;  // how long the pinning foot has been driven into the ball
   int squeezed_by = -1;    // the figure that squeezed it out, until their contact ends
 };

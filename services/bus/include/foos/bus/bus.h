@@ -3,6 +3,10 @@
 // with it; no library outside services/ sees DDS.
 #pragma once
 
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -13,11 +17,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-
-#include <atomic>
-#include <chrono>
-#include <condition_variable>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -71,8 +70,8 @@ class Mailbox {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (queue_.empty()) {
       if (Shutdown::requested()) return false;
-      const auto slice = std::min<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now(),
-                                                            std::chrono::milliseconds(20));
+      const auto slice = std::min<std::chrono::nanoseconds>(
+          deadline - std::chrono::steady_clock::now(), std::chrono::milliseconds(20));
       if (slice <= std::chrono::nanoseconds(0)) return false;
       cv_.wait_for(lock, slice);
     }
@@ -125,7 +124,8 @@ class Reader {
  public:
   // `on_sample` runs on the participant's listener thread, once per valid sample. keep_all: see
   // reader_qos.
-  Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample, bool keep_all = false);
+  Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
+         bool keep_all = false);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -142,7 +142,8 @@ class Reader {
       while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK)
         if (info.valid_data) on_sample(std::move(sample));
     }
-    void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    void on_subscription_matched(dds::DataReader*,
+                                 const dds::SubscriptionMatchedStatus& s) override {
       matched->store(s.current_count);
     }
   };
@@ -171,7 +172,8 @@ class Participant {
     std::lock_guard lock(mutex_);
     PubSubType probe;
     const std::string type_name = probe.getName();
-    if (!participant_->find_type(type_name)) dds::TypeSupport(new PubSubType()).register_type(participant_);
+    if (!participant_->find_type(type_name))
+      dds::TypeSupport(new PubSubType()).register_type(participant_);
     if (auto* d = participant_->lookup_topicdescription(name)) return static_cast<dds::Topic*>(d);
     dds::Topic* t = participant_->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
     if (!t) throw std::runtime_error("cannot create topic " + name);
@@ -209,7 +211,8 @@ bool Writer<T, P>::wait_for_readers(int n, std::chrono::milliseconds timeout) co
 }
 
 template <class T, class P>
-Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample, bool keep_all)
+Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
+                     bool keep_all)
     : participant_(p) {
   topic_ = p.topic<P>(topic);
   listener_.on_sample = std::move(on_sample);

@@ -3,7 +3,6 @@
 
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-
 #include <string>
 
 namespace foos::bus {
