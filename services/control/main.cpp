@@ -9,6 +9,7 @@
 #include "foos/bus/bus.h"
 #include "foos/config/yaml_config.h"
 #include "foos/control/controller_config.h"
+#include "foos/control/players.h"
 #include "foos/control/rod_controller.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
@@ -60,7 +61,7 @@ class SideControl {
 
   int run() {
     register_with_sim();
-    uint64_t handled = 0;
+    uint64_t handled = 0, handled_at_diag = 0;
     auto last_diag = Clock::now();
     while (!bus::Shutdown::requested()) {
       msg::RodFeedback fb;
@@ -79,12 +80,15 @@ class SideControl {
       wait_for_players(fb.tick());
       take_commands(fb.time_s());
       publish_motor(fb);
-      if (++handled % 200 == 0 || Clock::now() - last_diag > std::chrono::seconds(1)) {
-        publish_diagnostics(fb.time_s());
+      ++handled;
+      if (const double since = std::chrono::duration<double>(Clock::now() - last_diag).count();
+          since > 1.0) {
+        publish_diagnostics(fb.time_s(), (handled - handled_at_diag) / since);
         last_diag = Clock::now();
+        handled_at_diag = handled;
       }
     }
-    publish_diagnostics(0);
+    publish_diagnostics(0, 0);
     msg::SimControl bye = registration();
     bye.kind(1);
     control_writer_.write(bye);
@@ -96,14 +100,7 @@ class SideControl {
 
  private:
   msg::SimControl registration() const {
-    msg::SimControl r;
-    r.table_id(o_.common.table_id);
-    r.agent_id(name_);
-    r.kind(0);
-    r.role(0);
-    r.side(static_cast<uint8_t>(side_));
-    r.period_ticks(1);
-    return r;
+    return service::registration(o_.common.table_id, name_, service::kControlAgent, side_, 1);
   }
   void register_with_sim() { control_writer_.write(registration()); }
 
@@ -169,7 +166,7 @@ class SideControl {
         drops_.drop("rod_command from " + m.agent_id() + ": " + d.error);
         continue;
       }
-      pending_[d.role] = service::to_table_frame(side_, d.command);
+      pending_[d.role] = control::command_to_table_frame(side_, d.command);
     }
   }
 
@@ -204,18 +201,11 @@ class SideControl {
     ++published_;
   }
 
-  void publish_diagnostics(double t) {
-    msg::Diagnostics d;
-    d.table_id(o_.common.table_id);
-    d.process(name_);
-    d.time_s(t);
-    d.received(drops_.received_count());
-    uint64_t watchdog = 0;
-    for (const auto& c : controllers_) watchdog += c.watchdog_trips(), (void)c;
-    d.dropped(drops_.dropped_count());
-    d.last_drop_reason(drops_.last_reason());
-    d.rate_hz(static_cast<double>(watchdog));
-    diagnostics_writer_.write(d);
+  void publish_diagnostics(double t, double rate_hz) {
+    uint64_t trips = 0;
+    for (const auto& c : controllers_) trips += c.watchdog_trips();
+    diagnostics_writer_.write(
+        service::diagnostics(o_.common.table_id, name_, t, drops_, rate_hz, trips));
   }
 
   Options o_;

@@ -82,14 +82,8 @@ class Opponent {
   }
 
   msg::SimControl registration() const {
-    msg::SimControl r;
-    r.table_id(o_.common.table_id);
-    r.agent_id(name_);
-    r.kind(0);
-    r.role(1);
-    r.side(static_cast<uint8_t>(side_));
-    r.period_ticks(static_cast<uint32_t>(o_.common.decision_ticks));
-    return r;
+    return service::registration(o_.common.table_id, name_, service::kPlayerAgent, side_,
+                                 o_.common.decision_ticks);
   }
   void announce() { control_writer_.write(registration()); }
 

@@ -12,12 +12,12 @@
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <thread>
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <memory>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "foos/bus/bus.h"

@@ -156,13 +156,8 @@ class Referee {
 
  private:
   msg::SimControl base() const {
-    msg::SimControl c;
-    c.table_id(o_.common.table_id);
-    c.agent_id(kName);
-    c.role(2);
-    c.side(255);
-    c.period_ticks(static_cast<uint32_t>(o_.common.decision_ticks));
-    return c;
+    return service::registration(o_.common.table_id, kName, service::kRefereeAgent, 255,
+                                 o_.common.decision_ticks);
   }
 
   void ack(uint64_t tick, const sim2d::Action& a) {

@@ -305,15 +305,8 @@ class Simulator {
   }
 
   void publish_diagnostics(uint64_t tick, double wall_s) {
-    msg::Diagnostics d;
-    d.table_id(o_.common.table_id);
-    d.process(kName);
-    d.time_s(state_.time_s);
-    d.received(drops_.received_count());
-    d.dropped(drops_.dropped_count());
-    d.last_drop_reason(drops_.last_reason());
-    d.rate_hz(wall_s > 0 ? tick / wall_s : 0);
-    diagnostics_writer_.write(d);
+    diagnostics_writer_.write(service::diagnostics(o_.common.table_id, kName, state_.time_s, drops_,
+                                                   wall_s > 0 ? tick / wall_s : 0));
   }
 
   Options o_;

@@ -143,14 +143,30 @@ msg::RodCommand encode(int role, const control::RodCommand& c) {
   return m;
 }
 
-control::RodCommand to_table_frame(int side, const control::RodCommand& c) {
-  const double s = sim2d::side_sign(side);
-  control::RodCommand t = c;
-  t.lateral = s * c.lateral;
-  t.rotary = s * c.rotary;
-  for (auto* p : {&t.lateral_primitives, &t.rotary_primitives})
-    for (control::Primitive& step : p->steps) step.u *= s;
-  return t;
+msg::SimControl registration(const std::string& table_id, const std::string& agent_id,
+                             AgentRole role, int side, int period_ticks) {
+  msg::SimControl r;
+  r.table_id(table_id);
+  r.agent_id(agent_id);
+  r.kind(0);
+  r.role(role);
+  r.side(static_cast<uint8_t>(side));
+  r.period_ticks(static_cast<uint32_t>(period_ticks));
+  return r;
+}
+
+msg::Diagnostics diagnostics(const std::string& table_id, const std::string& process, double time_s,
+                             const DropCounter& drops, double rate_hz, uint64_t watchdog_trips) {
+  msg::Diagnostics d;
+  d.table_id(table_id);
+  d.process(process);
+  d.time_s(time_s);
+  d.received(drops.received_count());
+  d.dropped(drops.dropped_count());
+  d.last_drop_reason(drops.last_reason());
+  d.rate_hz(rate_hz);
+  d.watchdog_trips(watchdog_trips);
+  return d;
 }
 
 }  // namespace foos::service

@@ -342,6 +342,7 @@ pb::Diagnostics to_proto(const msg::Diagnostics& m) {
   p.set_dropped(m.dropped());
   p.set_last_drop_reason(m.last_drop_reason());
   p.set_rate_hz(m.rate_hz());
+  p.set_watchdog_trips(m.watchdog_trips());
   return p;
 }
 
@@ -354,6 +355,7 @@ msg::Diagnostics from_proto(const pb::Diagnostics& p) {
   m.dropped(p.dropped());
   m.last_drop_reason(p.last_drop_reason());
   m.rate_hz(p.rate_hz());
+  m.watchdog_trips(p.watchdog_trips());
   return m;
 }
 

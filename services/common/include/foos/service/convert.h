@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "foos/control/rod_command.h"
+#include "foos/service/service.h"
 #include "foos/sim2d/step.h"
 
 namespace foos::service {
@@ -34,8 +35,18 @@ struct DecodedRodCommand {
 DecodedRodCommand decode(const msg::RodCommand& m);
 msg::RodCommand encode(int role, const control::RodCommand& c);
 
-// control's side-frame command -> the table frame: lateral and rotary values (and primitive
-// powers) change sign for the away side; angles too (SPEC.md side frames).
-control::RodCommand to_table_frame(int side, const control::RodCommand& side_frame);
+// Who an agent is to the simulator (SimControl.role): the simulator waits for controls and
+// referees in lockstep, a control for its side's players, nobody for observers.
+enum AgentRole : uint8_t {
+  kControlAgent = 0,
+  kPlayerAgent = 1,
+  kRefereeAgent = 2,
+  kObserverAgent = 3
+};
+// A registration (kind 0) of `agent_id`; side 255 = none; it answers every period_ticks-th tick.
+msg::SimControl registration(const std::string& table_id, const std::string& agent_id,
+                             AgentRole role, int side, int period_ticks);
+msg::Diagnostics diagnostics(const std::string& table_id, const std::string& process, double time_s,
+                             const DropCounter& drops, double rate_hz, uint64_t watchdog_trips = 0);
 
 }  // namespace foos::service
