@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <mutex>
+#include <optional>
 
 #include "foos/bus/bus.h"
 #include "foos/config/yaml_config.h"
@@ -38,12 +40,6 @@ class SideControl {
         motor_writer_(participant_, bus::kMotorCommandTopic),
         control_writer_(participant_, bus::kSimControlTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
-        feedback_reader_(participant_, bus::kRodFeedbackTopic,
-                         [this](msg::RodFeedback&& m) { feedback_.push(std::move(m)); }),
-        command_reader_(participant_, bus::rod_command_topic(side_),
-                        [this](msg::RodCommands&& m) { commands_.push(std::move(m)); }),
-        roster_reader_(participant_, bus::kSimControlTopic,
-                       [this](msg::SimControl&& m) { roster_.push(std::move(m)); }),
         drops_(name_) {
     control::ControllerConfig base;
     if (!o.control_file.empty()) {
@@ -57,37 +53,52 @@ class SideControl {
           model_.rods[sim2d::rod_of(side_, static_cast<sim2d::Role>(role))].travel_m;
       controllers_.emplace_back(c);
     }
+    // Everything happens on the readers' threads, under mutex_: a tick is answered the moment
+    // its last input (feedback, players' commands) arrives, without a hand-off to a loop.
+    feedback_reader_.emplace(participant_, bus::kRodFeedbackTopic, [this](msg::RodFeedback&& m) {
+      std::lock_guard<std::recursive_mutex> lock(mutex_);
+      on_feedback(std::move(m));
+    });
+    command_reader_.emplace(participant_, bus::rod_command_topic(side_),
+                            [this](msg::RodCommands&& m) {
+                              std::lock_guard<std::recursive_mutex> lock(mutex_);
+                              on_commands(m);
+                              try_answer();
+                            });
+    roster_reader_.emplace(participant_, bus::kSimControlTopic, [this](msg::SimControl&& m) {
+      std::lock_guard<std::recursive_mutex> lock(mutex_);
+      on_roster(m);
+      try_answer();
+    });
   }
 
   int run() {
     register_with_sim();
-    uint64_t handled = 0, handled_at_diag = 0;
     auto last_diag = Clock::now();
-    while (!bus::Shutdown::requested()) {
-      msg::RodFeedback fb;
-      if (!feedback_.pop(fb, std::chrono::milliseconds(100))) {
-        if (Clock::now() - last_diag > std::chrono::seconds(1))
-          register_with_sim(), last_diag = Clock::now();
-        continue;
+    uint64_t answered_at_diag = 0;
+    // This loop only keeps time: registration, diagnostics, and giving up on silent players.
+    while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
+      std::lock_guard<std::recursive_mutex> lock(mutex_);
+      if (pending_feedback_ &&
+          Clock::now() - pending_since_ > std::chrono::duration<double>(o_.player_timeout_s)) {
+        for (auto& [id, p] : players_)
+          if (owes(p, pending_feedback_->tick())) {
+            p.lost = true;
+            service::log(name_, "player " + id + " did not answer tick " +
+                                    std::to_string(pending_feedback_->tick()) +
+                                    ": no longer waiting for it");
+          }
+        try_answer();
       }
-      // Behind (e.g. started after the simulator): only the newest tick is worth answering.
-      for (msg::RodFeedback newer; feedback_.try_pop(newer);) fb = std::move(newer);
-      if (fb.table_id() != o_.common.table_id) {
-        drops_.drop("rod_feedback for table '" + fb.table_id() + "', not served here");
-        continue;
-      }
-      take_roster();
-      wait_for_players(fb.tick());
-      take_commands(fb.time_s());
-      publish_motor(fb);
-      ++handled;
       if (const double since = std::chrono::duration<double>(Clock::now() - last_diag).count();
           since > 1.0) {
-        publish_diagnostics(fb.time_s(), (handled - handled_at_diag) / since);
+        register_with_sim();
+        publish_diagnostics(last_time_s_, (published_ - answered_at_diag) / since);
         last_diag = Clock::now();
-        handled_at_diag = handled;
+        answered_at_diag = published_;
       }
     }
+    std::lock_guard<std::recursive_mutex> lock(mutex_);
     publish_diagnostics(0, 0);
     msg::SimControl bye = registration();
     bye.kind(1);
@@ -104,15 +115,14 @@ class SideControl {
   }
   void register_with_sim() { control_writer_.write(registration()); }
 
-  void take_roster() {
-    msg::SimControl m;
-    while (roster_.try_pop(m)) {
-      if (m.table_id() != o_.common.table_id || m.role() != 1 || m.side() != side_) continue;
-      if (m.kind() == 1)
-        players_.erase(m.agent_id());
-      else
-        players_.try_emplace(m.agent_id(), Player{std::max<uint32_t>(1, m.period_ticks())});
-    }
+  void on_roster(const msg::SimControl& m) {
+    if (m.table_id() != o_.common.table_id || m.role() != service::kPlayerAgent ||
+        m.side() != side_)
+      return;
+    if (m.kind() == 1)
+      players_.erase(m.agent_id());
+    else
+      players_.try_emplace(m.agent_id(), Player{std::max<uint32_t>(1, m.period_ticks())});
   }
 
   struct Player {
@@ -120,38 +130,31 @@ class SideControl {
     uint64_t answered_tick = UINT64_MAX;
     bool lost = false;
   };
-
-  // Lockstep: a registered player answers its decision ticks; wait for those answers.
-  void wait_for_players(uint64_t tick) {
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                             std::chrono::duration<double>(o_.player_timeout_s));
-    for (;;) {
-      drain_commands();
-      bool all = true;
-      for (auto& [id, p] : players_)
-        if (!p.lost && tick % p.period_ticks == 0 &&
-            (p.answered_tick == UINT64_MAX || p.answered_tick < tick))
-          all = false;
-      if (all || bus::Shutdown::requested()) return;
-      if (Clock::now() > deadline) {
-        for (auto& [id, p] : players_)
-          if (!p.lost && tick % p.period_ticks == 0 &&
-              (p.answered_tick == UINT64_MAX || p.answered_tick < tick)) {
-            p.lost = true;
-            service::log(name_, "player " + id + " did not answer tick " + std::to_string(tick) +
-                                    ": no longer waiting for it");
-          }
-        return;
-      }
-      msg::RodCommands m;
-      if (commands_.pop(m, std::chrono::microseconds(500))) on_commands(m);
-      take_roster();
-    }
+  // Lockstep: a registered player answers its decision ticks.
+  static bool owes(const Player& p, uint64_t tick) {
+    return !p.lost && tick % p.period_ticks == 0 &&
+           (p.answered_tick == UINT64_MAX || p.answered_tick < tick);
   }
 
-  void drain_commands() {
-    msg::RodCommands m;
-    while (commands_.try_pop(m)) on_commands(m);
+  void on_feedback(msg::RodFeedback&& fb) {
+    if (fb.table_id() != o_.common.table_id)
+      return drops_.drop("rod_feedback for table '" + fb.table_id() + "', not served here");
+    // A newer tick while one is pending: the simulator went on without us; answer the newest.
+    pending_feedback_ = std::move(fb);
+    pending_since_ = Clock::now();
+    try_answer();
+  }
+
+  // Answers the pending tick once every player that owes a command for it has sent it.
+  void try_answer() {
+    if (!pending_feedback_) return;
+    for (const auto& [id, p] : players_)
+      if (owes(p, pending_feedback_->tick())) return;
+    const msg::RodFeedback fb = std::move(*pending_feedback_);
+    pending_feedback_.reset();
+    take_commands(fb.time_s());
+    publish_motor(fb);
+    last_time_s_ = fb.time_s();
   }
 
   void on_commands(const msg::RodCommands& m) {
@@ -171,7 +174,6 @@ class SideControl {
   }
 
   void take_commands(double now_s) {
-    drain_commands();
     for (auto& [role, c] : pending_) {
       const control::CommandResult r = controllers_[role].set_command(c, now_s);
       if (!r.ok) drops_.drop("rod " + std::to_string(role) + ": " + r.reason);
@@ -220,13 +222,17 @@ class SideControl {
   bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> motor_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
-  bus::Mailbox<msg::RodFeedback> feedback_;
-  bus::Mailbox<msg::RodCommands> commands_;
-  bus::Mailbox<msg::SimControl> roster_;
-  bus::Reader<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_reader_;
-  bus::Reader<msg::RodCommands, msg::RodCommandsPubSubType> command_reader_;
-  bus::Reader<msg::SimControl, msg::SimControlPubSubType> roster_reader_;
   service::DropCounter drops_;
+  // Guards everything below and the controllers. Recursive: a write to sim_control is delivered
+  // at once to this process's own roster reader, on the writing thread.
+  std::recursive_mutex mutex_;
+  std::optional<msg::RodFeedback> pending_feedback_;  // a tick not yet answered
+  Clock::time_point pending_since_;
+  double last_time_s_ = 0;
+  // Last, so that no callback runs before the rest exists or after it is gone.
+  std::optional<bus::Reader<msg::RodFeedback, msg::RodFeedbackPubSubType>> feedback_reader_;
+  std::optional<bus::Reader<msg::RodCommands, msg::RodCommandsPubSubType>> command_reader_;
+  std::optional<bus::Reader<msg::SimControl, msg::SimControlPubSubType>> roster_reader_;
 };
 
 }  // namespace
