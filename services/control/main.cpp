@@ -99,6 +99,7 @@ class SideControl {
       }
     }
     std::lock_guard<std::recursive_mutex> lock(mutex_);
+    stopped_ = true;  // the readers live on until destruction: no motor command after the count
     publish_diagnostics(0, 0);
     msg::SimControl bye = registration();
     bye.kind(1);
@@ -182,6 +183,7 @@ class SideControl {
   }
 
   void publish_motor(const msg::RodFeedback& fb) {
+    if (stopped_) return;
     msg::MotorCommand out;
     out.table_id(o_.common.table_id);
     out.side(static_cast<uint8_t>(side_));
@@ -218,6 +220,7 @@ class SideControl {
   std::map<int, control::RodCommand> pending_;
   std::map<std::string, Player> players_;
   uint64_t published_ = 0;
+  bool stopped_ = false;
   bus::Participant participant_;
   bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> motor_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;

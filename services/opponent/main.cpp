@@ -60,6 +60,7 @@ class Opponent {
     bye.kind(1);
     control_writer_.write(bye);
     std::lock_guard lock(mutex_);
+    stopped_ = true;  // the reader lives on until destruction: nothing more is published
     service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions");
     return 0;
   }
@@ -69,6 +70,7 @@ class Opponent {
     if (m.table_id() != o_.common.table_id) return;  // another table's
     if (m.tick() % o_.common.decision_ticks != 0) return;
     std::lock_guard lock(mutex_);
+    if (stopped_) return;
     const sim2d::TableState state = service::from_msg(model_, m);
     const auto commands = player_->decide(control::view_of(model_, state, side_));
     msg::RodCommands out;
@@ -97,6 +99,7 @@ class Opponent {
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
   std::mutex mutex_;
   uint64_t decisions_ = 0;
+  bool stopped_ = false;
   bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader_;
 };
 

@@ -12,6 +12,8 @@ struct TopicQos {
   bool reliable;
   bool transient_local;
   int depth;  // 0: keep all
+  // A writer's history depth where it differs from the readers' (0: same as depth).
+  int writer_depth = 0;
 };
 
 // Why each topic has the QoS it has:
@@ -21,7 +23,9 @@ struct TopicQos {
 // - <side>/rod_command, motor_command: the latest intent matters, but lockstep waits for each
 //   tick's answer, so reliable with a short history.
 // - match: transient-local, last one: a late joiner (a display, a restarted referee) gets the
-//   current score at once.
+//   current score at once. The writer keeps the last 32: with a history of one, a state written
+//   just after another (a goal, then the end) replaced the first before a slow reader (the
+//   recorder) had acknowledged it, and the recording lost it.
 // - sim_control: transient-local, last per agent (keyed by agent id): a simulator that starts
 //   after its agents still learns who registered; stale actions carry their tick and are ignored.
 // - ball: reliable, short history: agents in lockstep read each estimate.
@@ -32,7 +36,7 @@ TopicQos topic_qos(const std::string& topic) {
   if (topic == "foos/home/rod_command" || topic == "foos/away/rod_command" ||
       topic == "foos/motor_command")
     return {true, false, 16};
-  if (topic == "foos/match") return {true, true, 1};
+  if (topic == "foos/match") return {true, true, 1, 32};
   if (topic == "foos/sim_control") return {true, true, 1};
   if (topic == "foos/ball") return {true, false, 16};
   if (topic == "foos/diagnostics") return {true, true, 1};
@@ -63,7 +67,8 @@ void apply(const TopicQos& t, Q& q) {
 
 dds::DataWriterQos writer_qos(const std::string& topic) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
-  const TopicQos t = topic_qos(topic);
+  TopicQos t = topic_qos(topic);
+  if (t.writer_depth > 0) t.depth = t.writer_depth;
   apply(t, q);
   // A full keep-all reader blocks the writer this long before the write fails.
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);

@@ -197,6 +197,9 @@ Writer<T, P>::Writer(Participant& p, const std::string& topic) : participant_(p)
 
 template <class T, class P>
 Writer<T, P>::~Writer() {
+  // Give the matched readers a moment to acknowledge what was written last (the recorder must
+  // get a service's final samples), then leave.
+  writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 500000000));
   participant_.publisher()->delete_datawriter(writer_);
 }
 
