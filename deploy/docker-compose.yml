@@ -22,7 +22,8 @@ x-foos: &foos
 services:
   sim:
     <<: *foos
-    command: ["foos-sim", "--table-id", "${TABLE_ID:-table-1}", "--clock", "${CLOCK:-lockstep}",
+    command: ["foos-sim", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
+              "--clock", "${CLOCK:-lockstep}",
               "--wait-agents", "3", "--wait-readers", "4"]
 
   recorder:
@@ -34,29 +35,33 @@ services:
 
   control-home:
     <<: *foos
-    command: ["foos-control", "--table-id", "${TABLE_ID:-table-1}", "--side", "home"]
+    command: ["foos-control", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
+              "--side", "home"]
     depends_on: [sim]
 
   control-away:
     <<: *foos
-    command: ["foos-control", "--table-id", "${TABLE_ID:-table-1}", "--side", "away"]
+    command: ["foos-control", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
+              "--side", "away"]
     depends_on: [sim]
 
   player-home:
     <<: *foos
-    command: ["foos-opponent", "--table-id", "${TABLE_ID:-table-1}", "--side", "home",
+    command: ["foos-opponent", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
+              "--side", "home",
               "--player", "classic", "--skill", "${HOME_SKILL:-strong}"]
     depends_on: [control-home]
 
   player-away:
     <<: *foos
-    command: ["foos-opponent", "--table-id", "${TABLE_ID:-table-1}", "--side", "away",
+    command: ["foos-opponent", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
+              "--side", "away",
               "--player", "classic", "--skill", "${AWAY_SKILL:-weak}"]
     depends_on: [control-away]
 
   referee:
     <<: *foos
-    command: ["foos-referee", "--table-id", "${TABLE_ID:-table-1}",
+    command: ["foos-referee", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
               "--first-to", "${FIRST_TO:-5}", "--time-limit-s", "${TIME_LIMIT_S:-300}",
               "--state-file", "out/referee-${TABLE_ID:-table-1}.state"]
     depends_on: [sim, player-home, player-away]

@@ -1,7 +1,7 @@
 // Plays classic players against each other on the default table and prints a table of goals:
 // one match per seed, each preset once as home and once as away, so a side advantage shows.
 // usage: players_eval [--seeds N] [--seconds S] [--first-to G] [--a strong] [--b weak]
-//                     [--threads T]
+//                     [--threads T] [--control-steps K]
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -24,12 +24,13 @@ struct Options {
   int first_to = 0;  // 0: play the whole time
   std::string a = "strong", b = "weak";
   int threads = 0;
+  int control_steps = 1;  // 10: foos-control's rate over DDS
 };
 
 [[noreturn]] void usage(const char* why) {
   std::fprintf(stderr,
                "players_eval: %s\nusage: players_eval [--seeds N] [--seconds S] [--first-to G] "
-               "[--a strong|weak] [--b strong|weak] [--threads T]\n",
+               "[--a strong|weak] [--b strong|weak] [--threads T] [--control-steps K]\n",
                why);
   std::exit(2);
 }
@@ -52,10 +53,12 @@ Options parse(int argc, char** argv) {
       o.b = v;
     else if (arg == "--threads")
       o.threads = std::atoi(v);
+    else if (arg == "--control-steps")
+      o.control_steps = std::atoi(v);
     else
       usage(("unknown option " + arg).c_str());
   }
-  if (o.seeds < 1 || o.seconds <= 0 || o.first_to < 0) usage("bad value");
+  if (o.seeds < 1 || o.seconds <= 0 || o.first_to < 0 || o.control_steps < 1) usage("bad value");
   return o;
 }
 
@@ -77,6 +80,7 @@ Game play(const Options& o, int seed, bool a_home) {
   setup.rules->seed = static_cast<uint64_t>(seed);
   setup.rules->first_to = o.first_to;
   setup.rules->time_limit_s = o.seconds;
+  setup.control_steps = o.control_steps;
   const foos::sim2d::TableModel model = foos::sim2d::build_model(setup.table, setup.table_seed);
   ClassicPlayer a(player_geometry(model, a_home ? 0 : 1), classic_skill(o.a));
   ClassicPlayer b(player_geometry(model, a_home ? 1 : 0), classic_skill(o.b));

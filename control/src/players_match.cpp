@@ -31,7 +31,11 @@ PlayerTable::PlayerTable(const MatchSetup& setup, Player* home, Player* away)
       players_{home, away},
       motors_(sim2d::hold_all()),
       decision_steps_(
-          std::max(1, static_cast<int>(std::lround(kDecisionPeriod_s / model_.step_s)))) {
+          std::max(1, static_cast<int>(std::lround(kDecisionPeriod_s / model_.step_s)))),
+      control_steps_(setup.control_steps) {
+  if (control_steps_ < 1)
+    throw std::invalid_argument("MatchSetup.control_steps: must be >= 1, got " +
+                                std::to_string(control_steps_));
   for (int rod = 0; rod < sim2d::kRods; ++rod)
     controllers_.emplace_back(rod_controller_config(setup, model_, rod));
   if (setup.rules) match_.emplace(*setup.rules);
@@ -52,7 +56,7 @@ void PlayerTable::step() {
       }
     }
   }
-  for (int rod = 0; rod < sim2d::kRods; ++rod) {
+  for (int rod = 0; rod < sim2d::kRods && state_.step_count % control_steps_ == 0; ++rod) {
     const sim2d::RodState& r = state_.rods[rod];
     const RodOutput out =
         controllers_[rod].update({state_.time_s, r.lateral.position, r.rotary.position});

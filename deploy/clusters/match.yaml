@@ -7,6 +7,8 @@ cluster:
   name: match
   vars:
     TABLE_ID: table-1
+    # The table's mechanical errors and the referee's serves; every process must agree on it.
+    SEED: "0"
     FIRST_TO: "5"
     TIME_LIMIT_S: "300"
     HOME_SKILL: strong
@@ -20,7 +22,8 @@ cluster:
     # registered and the recorder, the players and the referee read its table state, so the
     # start order below is for readable logs, not for correctness.
     - name: sim
-      command: ["${FOOS_BIN}/foos-sim", "--table-id", "${TABLE_ID}", "--clock", "${CLOCK}",
+      command: ["${FOOS_BIN}/foos-sim", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
+                "--clock", "${CLOCK}",
                 "--wait-agents", "3", "--wait-readers", "4"]
     # Started early so that it sees the match from the first tick. A restart would write a new
     # file over the old one, so a crashed recorder stays down.
@@ -29,24 +32,28 @@ cluster:
                 "--out", "${OUT}/match-${TABLE_ID}.rec"]
       restart: never
     - name: control-home
-      command: ["${FOOS_BIN}/foos-control", "--table-id", "${TABLE_ID}", "--side", "home"]
+      command: ["${FOOS_BIN}/foos-control", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
+                "--side", "home"]
       depends_on: [sim]
     - name: control-away
-      command: ["${FOOS_BIN}/foos-control", "--table-id", "${TABLE_ID}", "--side", "away"]
+      command: ["${FOOS_BIN}/foos-control", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
+                "--side", "away"]
       depends_on: [sim]
     - name: player-home
-      command: ["${FOOS_BIN}/foos-opponent", "--table-id", "${TABLE_ID}", "--side", "home",
+      command: ["${FOOS_BIN}/foos-opponent", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
+                "--side", "home",
                 "--player", "classic", "--skill", "${HOME_SKILL}"]
       depends_on: [control-home]
     - name: player-away
-      command: ["${FOOS_BIN}/foos-opponent", "--table-id", "${TABLE_ID}", "--side", "away",
+      command: ["${FOOS_BIN}/foos-opponent", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
+                "--side", "away",
                 "--player", "classic", "--skill", "${AWAY_SKILL}"]
       depends_on: [control-away]
     # Last, and a moment later, so that the players are there when it serves. Its clean exit is
     # the match's end; a crash restarts it and it resumes the match from its state file (a
     # state file older than the simulator's run is ignored), the score from the simulator.
     - name: referee
-      command: ["${FOOS_BIN}/foos-referee", "--table-id", "${TABLE_ID}",
+      command: ["${FOOS_BIN}/foos-referee", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--first-to", "${FIRST_TO}", "--time-limit-s", "${TIME_LIMIT_S}",
                 "--state-file", "${OUT}/referee-${TABLE_ID}.state"]
       main: true

@@ -1,5 +1,6 @@
 // Two players on one simulated table, in-process and without rendering: the players decide
-// every 20 ms of table time, one RodController per rod runs every physics step (1 kHz), and the
+// every 20 ms of table time, one RodController per rod runs every physics step (1 kHz; or every
+// MatchSetup::control_steps), and the
 // match rules serve and count. For tests, evaluation (players_eval) and training.
 #pragma once
 
@@ -24,6 +25,10 @@ struct MatchSetup {
   std::optional<sim2d::MatchRules> rules = sim2d::MatchRules{};
   ControllerConfig control;  // every rod's controller; travel_m is set per rod from the table
   uint64_t player_seed = 0;  // home is reset with derive_seed(player_seed, 0), away with 1
+  // The controllers run every this many physics steps and their output is held in between:
+  // 1 is a 1 kHz controller; 10 is what foos-control does over DDS at the default
+  // --tick-steps 10.
+  int control_steps = 1;
 };
 
 struct MatchStats {
@@ -71,6 +76,7 @@ class PlayerTable {
   sim2d::MotorCommands motors_;
   std::vector<sim2d::Event> events_;
   int decision_steps_;
+  int control_steps_;
   MatchStats stats_;
 };
 
