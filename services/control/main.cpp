@@ -56,17 +56,17 @@ class SideControl {
     // Everything happens on the readers' threads, under mutex_: a tick is answered the moment
     // its last input (feedback, players' commands) arrives, without a hand-off to a loop.
     feedback_reader_.emplace(participant_, bus::kRodFeedbackTopic, [this](msg::RodFeedback&& m) {
-      std::lock_guard<std::recursive_mutex> lock(mutex_);
+      std::lock_guard<std::mutex> lock(mutex_);
       on_feedback(std::move(m));
     });
     command_reader_.emplace(participant_, bus::rod_command_topic(side_),
                             [this](msg::RodCommands&& m) {
-                              std::lock_guard<std::recursive_mutex> lock(mutex_);
+                              std::lock_guard<std::mutex> lock(mutex_);
                               on_commands(m);
                               try_answer();
                             });
     roster_reader_.emplace(participant_, bus::kSimControlTopic, [this](msg::SimControl&& m) {
-      std::lock_guard<std::recursive_mutex> lock(mutex_);
+      std::lock_guard<std::mutex> lock(mutex_);
       on_roster(m);
       try_answer();
     });
@@ -78,32 +78,29 @@ class SideControl {
     uint64_t answered_at_diag = 0;
     // This loop only keeps time: registration, diagnostics, and giving up on silent players.
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
-      std::lock_guard<std::recursive_mutex> lock(mutex_);
-      if (pending_feedback_ &&
-          Clock::now() - pending_since_ > std::chrono::duration<double>(o_.player_timeout_s)) {
-        for (auto& [id, p] : players_)
-          if (owes(p, pending_feedback_->tick())) {
-            p.lost = true;
-            service::log(name_, "player " + id + " did not answer tick " +
-                                    std::to_string(pending_feedback_->tick()) +
-                                    ": no longer waiting for it");
-          }
-        try_answer();
+      bool due = false;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        give_up_on_silent_players();
+        if (const double since = std::chrono::duration<double>(Clock::now() - last_diag).count();
+            since > 1.0) {
+          publish_diagnostics(last_time_s_, (published_ - answered_at_diag) / since);
+          last_diag = Clock::now();
+          answered_at_diag = published_;
+          due = true;
+        }
       }
-      if (const double since = std::chrono::duration<double>(Clock::now() - last_diag).count();
-          since > 1.0) {
-        register_with_sim();
-        publish_diagnostics(last_time_s_, (published_ - answered_at_diag) / since);
-        last_diag = Clock::now();
-        answered_at_diag = published_;
-      }
+      if (due) register_with_sim();
     }
-    std::lock_guard<std::recursive_mutex> lock(mutex_);
-    stopped_ = true;  // the readers live on until destruction: no motor command after the count
-    publish_diagnostics(0, 0);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopped_ = true;  // the readers live on until destruction: no motor command after the count
+      publish_diagnostics(0, 0);
+    }
     msg::SimControl bye = registration();
     bye.kind(1);
     control_writer_.write(bye);
+    std::lock_guard<std::mutex> lock(mutex_);
     service::log(name_, "stopped; published " + std::to_string(published_) +
                             " motor commands, dropped " + std::to_string(drops_.dropped_count()) +
                             " commands");
@@ -114,7 +111,25 @@ class SideControl {
   msg::SimControl registration() const {
     return service::registration(o_.common.table_id, name_, service::kControlAgent, side_, 1);
   }
+  // Never with mutex_ held: Fast DDS delivers the sample at once to this process's own roster
+  // reader, under that reader's lock, while its receive thread may hold the same reader lock
+  // and wait for mutex_ in on_roster (a deadlock seen in a match: both controls stopped
+  // answering).
   void register_with_sim() { control_writer_.write(registration()); }
+
+  void give_up_on_silent_players() {
+    if (!pending_feedback_ ||
+        Clock::now() - pending_since_ <= std::chrono::duration<double>(o_.player_timeout_s))
+      return;
+    for (auto& [id, p] : players_)
+      if (owes(p, pending_feedback_->tick())) {
+        p.lost = true;
+        service::log(name_, "player " + id + " did not answer tick " +
+                                std::to_string(pending_feedback_->tick()) +
+                                ": no longer waiting for it");
+      }
+    try_answer();
+  }
 
   void on_roster(const msg::SimControl& m) {
     if (m.table_id() != o_.common.table_id || m.role() != service::kPlayerAgent ||
@@ -226,9 +241,8 @@ class SideControl {
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
   service::DropCounter drops_;
-  // Guards everything below and the controllers. Recursive: a write to sim_control is delivered
-  // at once to this process's own roster reader, on the writing thread.
-  std::recursive_mutex mutex_;
+  // Guards everything below and the controllers.
+  std::mutex mutex_;
   std::optional<msg::RodFeedback> pending_feedback_;  // a tick not yet answered
   Clock::time_point pending_since_;
   double last_time_s_ = 0;

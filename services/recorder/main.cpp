@@ -30,6 +30,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr const char* kName = "foos-recorder";
+constexpr std::chrono::milliseconds kBatchPeriod(10);
 
 struct Options {
   service::CommonOptions common;
@@ -89,9 +90,11 @@ class Recorder {
   }
 
   int run() {
-    while (!bus::Shutdown::requested()) {
-      Received r;
-      if (inbox_.pop(r, std::chrono::milliseconds(50))) record(r);
+    // The samples are taken in batches, every 10 ms, not one by one as they arrive: a wake-up
+    // per sample cost this thread about as much CPU as everything else it does, CPU that the
+    // processes on lockstep's critical path need on a small machine.
+    while (!bus::Shutdown::wait_for(kBatchPeriod)) {
+      record_batch();
       writer_.flush_if_due();
       log_matches();
     }
@@ -101,19 +104,13 @@ class Recorder {
     auto last_sample = stop_at;
     while (Clock::now() - last_sample < std::chrono::milliseconds(200) &&
            Clock::now() - stop_at < std::chrono::seconds(2)) {
-      Received r;
-      if (inbox_.try_pop(r)) {
-        record(r);
-        last_sample = Clock::now();
-      } else {
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      }
+      if (record_batch() > 0) last_sample = Clock::now();
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     // No callback runs once the readers are gone, so the drain below ends and misses nothing
     // that was received.
     readers_.clear();
-    Received r;
-    while (inbox_.try_pop(r)) record(r);
+    record_batch();
     writer_.close();
     report();
     return 0;
@@ -167,6 +164,13 @@ class Recorder {
                          recording::Payload(std::move(m))});
   }
 
+  size_t record_batch() {
+    batch_.clear();
+    const size_t n = inbox_.drain(batch_);
+    for (const Received& r : batch_) record(r);
+    return n;
+  }
+
   void record(const Received& r) {
     sample_.Clear();
     sample_.set_receive_unix_s(r.unix_s);
@@ -201,6 +205,7 @@ class Recorder {
   bus::Participant participant_;
   service::DropCounter drops_;
   bus::Mailbox<Received> inbox_;
+  std::vector<Received> batch_;  // used by the main thread only
   // Readers of different types; shared_ptr<void> keeps each one's own deleter. Declared after
   // the participant, so they are deleted before it.
   struct AnyReader {

@@ -5,10 +5,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <thread>
-#include <variant>
 
 #include "foos/bus/bus.h"
 #include "foos/service/convert.h"
@@ -51,11 +52,21 @@ class Simulator {
         state_writer_(participant_, bus::kTableStateTopic),
         feedback_writer_(participant_, bus::kRodFeedbackTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
+        drops_(kName),
+        // Inputs are handled on the readers' threads, under mutex_, the moment they arrive; the
+        // loop is woken once a tick, when the last answer is in, not once per sample (each
+        // wake-up is tens of microseconds here, on lockstep's critical path).
         motor_reader_(participant_, bus::kMotorCommandTopic,
-                      [this](msg::MotorCommand&& m) { inbox_.push(std::move(m)); }),
-        control_reader_(participant_, bus::kSimControlTopic,
-                        [this](msg::SimControl&& m) { inbox_.push(std::move(m)); }),
-        drops_(kName) {
+                      [this](msg::MotorCommand&& m) {
+                        std::lock_guard lock(mutex_);
+                        on_motor(m);
+                        if (answered(waiting_tick_)) wake_.notify_one();
+                      }),
+        control_reader_(participant_, bus::kSimControlTopic, [this](msg::SimControl&& m) {
+          std::lock_guard lock(mutex_);
+          on_control(m, waiting_tick_);
+          wake_.notify_one();  // also a registration, which the start waits for
+        }) {
     commands_ = sim2d::hold_all();
     if (o.serve_at_start) sim2d::place_ball(state_, 0.0, 0.0, 0.3, 1.0);
   }
@@ -75,36 +86,47 @@ class Simulator {
         wait_for_answers(tick);
       } else {
         const auto due = t0 + std::chrono::duration_cast<Clock::duration>(tick_period * (tick + 1));
-        while (Clock::now() < due && !bus::Shutdown::requested()) {
-          drain(tick);
+        while (Clock::now() < due && !bus::Shutdown::requested())
           bus::Shutdown::wait_for(
               std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(1)));
-        }
       }
-      drain(tick);
-      if (!paused_) advance();
-      ++tick;
+      {
+        std::lock_guard lock(mutex_);
+        if (!paused_) advance();
+        waiting_tick_ = ++tick;
+      }
       if (Clock::now() - last_diag > std::chrono::seconds(1)) {
         publish_diagnostics(tick, std::chrono::duration<double>(Clock::now() - t0).count());
         last_diag = Clock::now();
       }
-      if (o_.duration_s > 0 && state_.time_s >= o_.duration_s - 1e-9) break;
+      if (o_.duration_s > 0 && time_s() >= o_.duration_s - 1e-9) break;
     }
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
     publish_diagnostics(tick, wall_s);
     if (lockstep) log_lockstep_stats(tick, wall_s);
-    service::log(kName, "stopped at t = " + std::to_string(state_.time_s) + " s after " +
+    service::log(kName, "stopped at t = " + std::to_string(time_s()) + " s after " +
                             std::to_string(tick) + " ticks; dropped " +
                             std::to_string(drops_.dropped_count()) + " commands");
     return 0;
   }
 
  private:
+  double time_s() {
+    std::lock_guard lock(mutex_);
+    return state_.time_s;
+  }
+
   void publish(uint64_t tick) {
     // Whatever is on the critical path of lockstep first: on decision ticks the players need
     // the table state, on the others the controls need only the feedback.
-    const msg::RodFeedback feedback = service::feedback_msg(o_.common.table_id, tick, state_);
-    const msg::TableState table = service::to_msg(o_.common.table_id, tick, state_, events_);
+    msg::RodFeedback feedback;
+    msg::TableState table;
+    {
+      std::lock_guard lock(mutex_);  // a reset or a placed ball changes the state
+      feedback = service::feedback_msg(o_.common.table_id, tick, state_);
+      table = service::to_msg(o_.common.table_id, tick, state_, events_);
+      events_.clear();
+    }
     if (tick % o_.common.decision_ticks == 0) {
       state_writer_.write(table);
       feedback_writer_.write(feedback);
@@ -112,7 +134,6 @@ class Simulator {
       feedback_writer_.write(feedback);
       state_writer_.write(table);
     }
-    events_.clear();
   }
 
   void wait_for_registrations() {
@@ -121,44 +142,56 @@ class Simulator {
       for (const auto& [id, a] : agents_) n += waits_for(a);
       return n;
     };
-    auto ready = [&] {
-      return waited() >= o_.wait_agents && state_writer_.matched() >= o_.wait_readers;
+    // And every registered agent's reader must have matched, or it misses the first ticks
+    // (volatile topics) and lockstep loses it: controls read rod_feedback, players and
+    // referees table_state.
+    auto matched = [&] {
+      int controls = 0, others = 0;
+      for (const auto& [id, a] : agents_) (a.role == kControl ? controls : others) += 1;
+      return feedback_writer_.matched() >= controls && state_writer_.matched() >= others;
     };
+    auto ready = [&] {
+      return waited() >= o_.wait_agents && state_writer_.matched() >= o_.wait_readers &&
+             matched();
+    };
+    std::unique_lock lock(mutex_);
     if (ready()) return;
     service::log(kName, "waiting for " + std::to_string(o_.wait_agents) +
                             " agents to register and " + std::to_string(o_.wait_readers) +
                             " table_state readers");
+    // Said again every 5 s, so that a cluster that cannot start (a crashed recorder, a player
+    // that never came) shows what it lacks.
+    auto said = Clock::now();
     while (!ready() && !bus::Shutdown::requested()) {
-      Input in;
-      if (inbox_.pop(in, std::chrono::milliseconds(50))) handle(in, 0);
+      wake_.wait_for(lock, std::chrono::milliseconds(50));
+      if (Clock::now() - said > std::chrono::seconds(5) && !ready()) {
+        service::log(kName, "still waiting: " + std::to_string(waited()) + " of " +
+                                std::to_string(o_.wait_agents) + " agents registered, " +
+                                std::to_string(state_writer_.matched()) + " of " +
+                                std::to_string(o_.wait_readers) + " table_state readers");
+        said = Clock::now();
+      }
     }
+  }
+
+  // Whether every registered agent that answers `tick` has (mutex_ held).
+  bool answered(uint64_t tick) const {
+    for (const auto& [id, a] : agents_) {
+      if (a.lost || !waits_for(a) || tick % a.period_ticks != 0) continue;
+      if (a.answered_tick == UINT64_MAX || a.answered_tick < tick) return false;
+    }
+    return true;
   }
 
   // Lockstep: every registered agent that answers this tick must have; one that stays silent
   // for lockstep_timeout_s is marked lost (logged) so a crashed agent cannot stall the table.
   void wait_for_answers(uint64_t tick) {
     const auto started = Clock::now();
-    struct Record {
-      Simulator* self;
-      uint64_t tick;
-      Clock::time_point started;
-      ~Record() {
-        const double us = std::chrono::duration<double, std::micro>(Clock::now() - started).count();
-        (tick % self->o_.common.decision_ticks == 0 ? self->decision_waits_us_
-                                                    : self->tick_waits_us_)
-            .push_back(us);
-      }
-    } record{this, tick, started};
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                             std::chrono::duration<double>(o_.lockstep_timeout_s));
-    for (;;) {
-      drain(tick);
-      bool all = true;
-      for (auto& [id, a] : agents_) {
-        if (a.lost || !waits_for(a) || tick % a.period_ticks != 0) continue;
-        if (a.answered_tick == UINT64_MAX || a.answered_tick < tick) all = false;
-      }
-      if (all || bus::Shutdown::requested()) return;
+    const auto deadline = started + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(o_.lockstep_timeout_s));
+    std::unique_lock lock(mutex_);
+    // Slices of 5 ms, to notice a shutdown.
+    while (!answered(tick) && !bus::Shutdown::requested()) {
       if (Clock::now() > deadline) {
         for (auto& [id, a] : agents_)
           if (!a.lost && waits_for(a) && tick % a.period_ticks == 0 &&
@@ -168,29 +201,18 @@ class Simulator {
                                     " in " + std::to_string(o_.lockstep_timeout_s) +
                                     " s: no longer waiting for it");
           }
-        return;
+        break;
       }
-      Input in;
-      if (inbox_.pop(in, std::chrono::milliseconds(5))) handle(in, tick);
+      wake_.wait_until(lock, std::min(deadline, Clock::now() + std::chrono::milliseconds(5)));
     }
+    const double us = std::chrono::duration<double, std::micro>(Clock::now() - started).count();
+    (tick % o_.common.decision_ticks == 0 ? decision_waits_us_ : tick_waits_us_).push_back(us);
   }
   // The simulator waits for the controls (their motor command is the answer) and the referee
   // (its ack); players answer their control, observers no one.
   static bool waits_for(const Agent& a) { return a.role == kControl || a.role == kReferee; }
 
-  using Input = std::variant<msg::MotorCommand, msg::SimControl>;
-  void handle(const Input& in, uint64_t tick) {
-    if (auto* m = std::get_if<msg::MotorCommand>(&in))
-      on_motor(*m, tick);
-    else
-      on_control(std::get<msg::SimControl>(in), tick);
-  }
-  void drain(uint64_t tick) {
-    Input in;
-    while (inbox_.try_pop(in)) handle(in, tick);
-  }
-
-  void on_motor(const msg::MotorCommand& m, uint64_t tick) {
+  void on_motor(const msg::MotorCommand& m) {
     drops_.received();
     if (m.table_id() != o_.common.table_id)
       return drops_.drop("motor_command for table '" + m.table_id() + "', not served here");
@@ -210,7 +232,6 @@ class Simulator {
     last_motor_time_[m.side()] = state_.time_s;
     for (auto& [id, a] : agents_)
       if (a.role == kControl && a.side == m.side()) a.answered_tick = m.tick(), a.lost = false;
-    (void)tick;
   }
 
   void on_control(const msg::SimControl& c, uint64_t tick) {
@@ -305,7 +326,7 @@ class Simulator {
   }
 
   void publish_diagnostics(uint64_t tick, double wall_s) {
-    diagnostics_writer_.write(service::diagnostics(o_.common.table_id, kName, state_.time_s, drops_,
+    diagnostics_writer_.write(service::diagnostics(o_.common.table_id, kName, time_s(), drops_,
                                                    wall_s > 0 ? tick / wall_s : 0));
   }
 
@@ -322,10 +343,15 @@ class Simulator {
   bus::Writer<msg::TableState, msg::TableStatePubSubType> state_writer_;
   bus::Writer<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
-  bus::Mailbox<Input> inbox_;  // motor commands and sim_control, in arrival order
+  service::DropCounter drops_;
+  // Guards the table, the agents and the commands: the readers' threads handle their samples
+  // at once; the loop publishes, waits and steps.
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  uint64_t waiting_tick_ = 0;  // the tick published last, whose answers count
+  // Last: no callback runs before the rest exists or after it is gone.
   bus::Reader<msg::MotorCommand, msg::MotorCommandPubSubType> motor_reader_;
   bus::Reader<msg::SimControl, msg::SimControlPubSubType> control_reader_;
-  service::DropCounter drops_;
 };
 
 }  // namespace

@@ -7,7 +7,8 @@ add_test(NAME bench_sim2d_runs COMMAND bench_sim2d 0.05)
 add_executable(bench_bus bench_bus.cpp)
 target_link_libraries(bench_bus PRIVATE foos_service)
 target_compile_definitions(bench_bus PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
-                                             FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml")
+                                             FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml"
+                                             FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(bench_bus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_test(NAME bench_bus_runs COMMAND bench_bus 0.5)
 set_tests_properties(bench_bus_runs PROPERTIES TIMEOUT 120 LABELS services)

@@ -3,7 +3,9 @@
 //  2. the closed control loop sim -> player -> control -> sim in lockstep (median, p99), as a
 //     ratio of the raw round trip,
 //  3. lockstep decision ticks per second of a table with two controls and two players, next to
-//     the in-process rate of the same physics.
+//     the in-process rate of the same physics,
+//  4. the same for the whole match cluster of the README's main job (deploy/clusters/match.yaml:
+//     classic players, referee and recorder too, 7 processes) over the same table time.
 // usage: bench_bus [table seconds (default 20)]; internal modes: --pong, --echo-player SIDE
 #include <fcntl.h>
 #include <signal.h>
@@ -139,6 +141,29 @@ PingResult ping(const std::string& log_dir) {
   return {pct(rtt, 0.5), pct(rtt, 0.99), rtt.size()};
 }
 
+struct LockstepStats {
+  bool ok = false;
+  double ticks = 0, decisions = 0, dmed = 0, dp99 = 0, tmed = 0, tp99 = 0;
+  size_t dn = 0, tn = 0;
+};
+
+// The simulator's "lockstep:" line in a log (foos-sim's own, or a cluster's with prefixes).
+LockstepStats lockstep_stats(const std::string& log) {
+  std::ifstream in(log);
+  std::string line, stats;
+  while (std::getline(in, line))
+    if (const size_t at = line.find("foos-sim: lockstep:"); at != std::string::npos)
+      stats = line.substr(at);
+  LockstepStats s;
+  s.ok = std::sscanf(stats.c_str(),
+                     "foos-sim: lockstep: %lf ticks/s, %lf decision ticks/s; wait per decision "
+                     "tick median %lf us p99 %lf us (n %zu); per other tick median %lf us p99 %lf "
+                     "us (n %zu)",
+                     &s.ticks, &s.decisions, &s.dmed, &s.dp99, &s.dn, &s.tmed, &s.tp99, &s.tn) == 8;
+  if (!s.ok) std::fprintf(stderr, "bench_bus: no lockstep line in %s\n", log.c_str());
+  return s;
+}
+
 double in_process_decisions_per_s() {
   const sim2d::TableModel m = sim2d::build_model(sim2d::TableConfig::defaults());
   sim2d::TableState s = sim2d::initial_state(m);
@@ -188,20 +213,22 @@ int main(int argc, char** argv) {
   for (pid_t a : agents) kill(a, SIGTERM);
   for (pid_t a : agents) waitpid(a, nullptr, 0);
 
-  std::ifstream in(sim_log);
-  std::string line, stats;
-  while (std::getline(in, line))
-    if (line.find("lockstep:") != std::string::npos) stats = line;
-  double ticks = 0, decisions = 0, dmed = 0, dp99 = 0, tmed = 0, tp99 = 0;
-  size_t dn = 0, tn = 0;
-  if (std::sscanf(stats.c_str(),
-                  "foos-sim: lockstep: %lf ticks/s, %lf decision ticks/s; wait per decision tick "
-                  "median %lf us p99 %lf us "
-                  "(n %zu); per other tick median %lf us p99 %lf us (n %zu)",
-                  &ticks, &decisions, &dmed, &dp99, &dn, &tmed, &tp99, &tn) != 8) {
-    std::fprintf(stderr, "bench_bus: no lockstep line in %s\n", sim_log.c_str());
-    return 1;
-  }
+  const LockstepStats table = lockstep_stats(sim_log);
+  if (!table.ok) return 1;
+  const double decisions = table.decisions, dmed = table.dmed, dp99 = table.dp99, tmed = table.tmed,
+               tp99 = table.tp99;
+  const size_t dn = table.dn, tn = table.tn;
+
+  // The whole match cluster, as the main job runs it.
+  const std::string match_log = logs + "/bench_match.log";
+  const pid_t up =
+      spawn({bin + "/foos", "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match.yaml",
+             "--set", "OUT=" + logs + "/bench_match", "--set", "FIRST_TO=0", "--set",
+             "TIME_LIMIT_S=" + std::to_string(table_s), "--set", "TABLE_ID=bench"},
+            match_log);
+  waitpid(up, nullptr, 0);
+  const LockstepStats match = lockstep_stats(match_log);
+  if (!match.ok) return 1;
   const double in_proc = in_process_decisions_per_s();
   std::printf("%-58s %12s %12s %10s\n", "case", "median", "p99", "ratio");
   std::printf("%-58s %10.1f us %10.1f us %10s\n", "raw DDS ping-pong round trip, 2 processes",
@@ -216,6 +243,11 @@ int main(int argc, char** argv) {
   std::printf("%-58s %12.0f %12s %10.3f\n", "in-process decision ticks/s (20 physics steps each)",
               in_proc, "", decisions / in_proc);
   std::printf("%-58s %12.1f\n", "lockstep speed, x real time (50 Hz decisions)", decisions / 50.0);
+  std::printf("%-58s %12.0f %12s %10.3f\n",
+              "whole match cluster (+ classic players, referee, recorder)", match.decisions, "",
+              match.decisions / in_proc);
+  std::printf("%-58s %10.1f us %10.1f us %10.2f\n", "  its decision tick wait", match.dmed,
+              match.dp99, match.dmed / raw.median_us);
   std::printf(
       "(%zu pings, %zu decision ticks, %zu control ticks; 10 physics steps per control tick)\n",
       raw.n, dn, tn);

@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 namespace foos::recording {
@@ -39,6 +40,12 @@ constexpr size_t kMaxBuffer = 4u << 20;
 RecordingWriter::RecordingWriter(const std::string& path, const pb::Header& header,
                                  std::chrono::milliseconds flush_interval)
     : path_(path), flush_interval_(flush_interval) {
+  // Its folder is made if missing (as `foos up` users expect of an OUT they name).
+  if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw std::runtime_error(path + ": cannot make its folder: " + ec.message());
+  }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(os_error(path, "cannot create the recording"));
   buffer_.assign(kMagic, sizeof kMagic);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <vector>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -80,6 +81,14 @@ class Mailbox {
     return true;
   }
   bool try_pop(T& out) { return pop(out, std::chrono::nanoseconds(0)); }
+  // Moves every queued sample to the end of `out` under one lock, without waiting; how many.
+  size_t drain(std::vector<T>& out) {
+    std::lock_guard lock(mutex_);
+    const size_t n = queue_.size();
+    for (T& s : queue_) out.push_back(std::move(s));
+    queue_.clear();
+    return n;
+  }
   size_t size() const {
     std::lock_guard lock(mutex_);
     return queue_.size();
