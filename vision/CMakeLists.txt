@@ -2,9 +2,14 @@
 # camera. No DDS here (the service is services/vision).
 add_library(foos_vision STATIC
   src/camera.cpp
+  src/calibration.cpp
+  src/detector.cpp
+  src/tracker.cpp
+  src/pipeline.cpp
+  src/sim_camera.cpp
 )
 target_include_directories(foos_vision PUBLIC include)
 target_link_libraries(foos_vision PUBLIC foos_sim2d foos_config Eigen3::Eigen
-                                         opencv_core opencv_imgproc opencv_calib3d
+                                         opencv_core opencv_imgproc opencv_calib3d opencv_aruco
                                          opencv_videoio opencv_imgcodecs)
 target_include_directories(foos_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

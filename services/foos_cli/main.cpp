@@ -9,6 +9,8 @@
 #include "replay_command.h"
 #include "scenario_command.h"
 #include "up_command.h"
+#include "vision_calibrate_command.h"
+#include "vision_track_command.h"
 
 int main(int argc, char** argv) {
   using namespace foos::cli;
@@ -17,11 +19,15 @@ int main(int argc, char** argv) {
   // At most one, not exactly one: CLI11 would then call `foos bogus` a missing subcommand
   // instead of naming the word it did not expect.
   foos.require_subcommand(0, 1);
+  CLI::App* vision = foos.add_subcommand("vision", "camera calibration and offline ball tracking");
+  vision->require_subcommand(1);
   const std::vector<Command> commands = {
       add_scenario_command(foos),
       add_up_command(foos),
       add_replay_command(foos),
       add_render_command(foos),
+      add_vision_calibrate_command(*vision),
+      add_vision_track_command(*vision),
   };
   try {
     foos.parse(argc, argv);
