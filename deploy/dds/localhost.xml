@@ -8,6 +8,9 @@
       <transport_descriptor>
         <transport_id>foos_shm</transport_id>
         <type>SHM</type>
+        <!-- Room for camera frames (a 640x480 grey frame is 300 kB, 1280x720 BGR 2.7 MB) with
+             a few in flight; the default 512 kB segment holds one grey frame. -->
+        <segment_size>33554432</segment_size>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>foos_loopback</transport_id>

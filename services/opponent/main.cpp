@@ -1,9 +1,11 @@
-// foos-opponent: a rule-based player on DDS. Reads the table (ground truth table_state, or the
-// ball estimate of `foos/ball` with --ball-topic, as a real table's agents do), decides at 50 Hz
-// in its side frame, publishes rod commands. In lockstep it registers so its control waits for
-// every decision.
+// foos-opponent: a rule-based player on DDS. Reads the table (ground truth table_state; with
+// --ball vision, the ball from the tracker's `foos/ball` instead, as a real table's agents do,
+// and only the rods from table_state), decides at 50 Hz in its side frame, publishes rod
+// commands. In lockstep it registers so its control waits for every decision; with --ball
+// vision it also waits (up to --ball-wait-s) for the estimate of the same tick.
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "foos/bus/bus.h"
 #include "foos/control/players_classic.h"
@@ -22,6 +24,8 @@ struct Options {
   std::string skill = "strong";    // classic: strong | weak
   std::string rod = "midfield";    // paper policies: the rod they drive
   uint64_t player_seed = 1;
+  std::string ball = "truth";  // truth: table_state's ball; vision: foos/ball
+  double ball_wait_s = 0.05;   // lockstep: wall time to wait for the tick's ball estimate
 };
 
 std::unique_ptr<control::Player> make_player(const Options& o, const sim2d::TableModel& model,
@@ -51,17 +55,38 @@ class Opponent {
         state_reader_(participant_, bus::kTableStateTopic,
                       [this](msg::TableState&& m) { on_state(m); }) {
     player_->reset(o.player_seed);
+    if (o.ball == "vision")
+      ball_reader_.emplace(participant_, bus::kBallTopic,
+                           [this](msg::BallEstimate&& m) { on_ball(m); });
   }
 
   int run() {
-    service::log(name_, "playing " + player_->name() + " for " + o_.side);
-    while (!bus::Shutdown::wait_for(std::chrono::seconds(2))) announce();  // for late controls
+    service::log(name_, "playing " + player_->name() + " for " + o_.side + " on the " +
+                            (o_.ball == "vision" ? "vision's ball estimate" : "true ball"));
+    // Announces every 2 s for late controls; a state left waiting for its ball estimate is
+    // decided on the latest one after ball_wait_s.
+    auto last_announce = std::chrono::steady_clock::now();
+    while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
+      if (std::chrono::steady_clock::now() - last_announce > std::chrono::seconds(2)) {
+        announce();
+        last_announce = std::chrono::steady_clock::now();
+      }
+      std::lock_guard lock(mutex_);
+      if (waiting_ && std::chrono::steady_clock::now() - waiting_since_ >
+                          std::chrono::duration<double>(o_.ball_wait_s)) {
+        ++ball_waits_timed_out_;
+        decide(*waiting_);
+      }
+    }
     msg::SimControl bye = registration();
     bye.kind(1);
     control_writer_.write(bye);
     std::lock_guard lock(mutex_);
     stopped_ = true;  // the reader lives on until destruction: nothing more is published
-    service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions");
+    service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions" +
+                            (o_.ball == "vision" ? ", " + std::to_string(ball_waits_timed_out_) +
+                                                       " without their tick's ball estimate"
+                                                 : std::string()));
     return 0;
   }
 
@@ -71,7 +96,43 @@ class Opponent {
     if (m.tick() % o_.common.decision_ticks != 0) return;
     std::lock_guard lock(mutex_);
     if (stopped_) return;
-    const sim2d::TableState state = service::from_msg(model_, m);
+    if (o_.ball == "vision" && !(ball_ && ball_->tick() == m.tick())) {
+      // The tracker's estimate of this tick is still on its way (or there is none: a real
+      // camera's have tick 0, and then the latest is used at once).
+      if (!ball_ || ball_->tick() != 0) {
+        waiting_ = m;
+        waiting_since_ = std::chrono::steady_clock::now();
+        return;
+      }
+    }
+    decide(m);
+  }
+
+  void on_ball(const msg::BallEstimate& b) {
+    if (b.table_id() != o_.common.table_id) return;
+    std::lock_guard lock(mutex_);
+    if (stopped_) return;
+    ball_ = b;
+    if (waiting_ && waiting_->tick() == b.tick()) decide(*waiting_);
+  }
+
+  // mutex_ held.
+  void decide(const msg::TableState& m) {
+    waiting_.reset();
+    sim2d::TableState state = service::from_msg(model_, m);
+    if (o_.ball == "vision") {
+      // Only the ball changes: the players' code is the same on truth and on vision.
+      if (ball_ && !ball_->lost()) {
+        state.ball.x_m = ball_->x_m();
+        state.ball.y_m = ball_->y_m();
+        state.ball.vx_mps = ball_->vx_mps();
+        state.ball.vy_mps = ball_->vy_mps();
+        state.ball.in_play = true;
+        state.ball.pinned_by = -1;  // a camera does not tell who holds it
+      } else {
+        state.ball.in_play = false;  // not seen: as if there were no ball
+      }
+    }
     const auto commands = player_->decide(control::view_of(model_, state, side_));
     msg::RodCommands out;
     out.table_id(o_.common.table_id);
@@ -100,7 +161,12 @@ class Opponent {
   std::mutex mutex_;
   uint64_t decisions_ = 0;
   bool stopped_ = false;
+  std::optional<msg::BallEstimate> ball_;   // the latest estimate
+  std::optional<msg::TableState> waiting_;  // a decision tick waiting for its estimate
+  std::chrono::steady_clock::time_point waiting_since_;
+  uint64_t ball_waits_timed_out_ = 0;
   bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader_;
+  std::optional<bus::Reader<msg::BallEstimate, msg::BallEstimatePubSubType>> ball_reader_;
 };
 
 }  // namespace
@@ -122,6 +188,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"goalie", "defense", "midfield", "attack"}))
       ->capture_default_str();
   app.add_option("--player-seed", o.player_seed, "seed of the player's own randomness")
+      ->capture_default_str();
+  app.add_option("--ball", o.ball, "truth (table_state) or vision (the tracker's foos/ball)")
+      ->check(CLI::IsMember({"truth", "vision"}))
+      ->capture_default_str();
+  app.add_option("--ball-wait-s", o.ball_wait_s,
+                 "with --ball vision, how long a decision waits for its tick's estimate")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   return service::run_service("foos-opponent", argc, argv, app, [&] { return Opponent(o).run(); });
 }

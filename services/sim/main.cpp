@@ -7,13 +7,16 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "foos/bus/bus.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
+#include "foos/vision/sim_camera.h"
 
 using namespace foos;
 using Clock = std::chrono::steady_clock;
@@ -22,7 +25,7 @@ namespace {
 
 constexpr const char* kName = "foos-sim";
 
-enum Role : uint8_t { kControl = 0, kPlayer = 1, kReferee = 2, kObserver = 3 };
+enum Role : uint8_t { kControl = 0, kPlayer = 1, kReferee = 2, kObserver = 3, kSensor = 4 };
 
 struct Agent {
   uint8_t role, side;
@@ -38,8 +41,9 @@ struct Options {
   double motor_watchdog_s = 0.05;
   double duration_s = 0;  // 0: until stopped
   bool serve_at_start = false;
-  int wait_agents = 0;   // lockstep: do not start before this many controls/referees registered
-  int wait_readers = 0;  // nor before this many table_state readers (players, recorder) matched
+  std::string camera_file;  // a simulated camera (vision/cameras/*.yaml); none if empty
+  int wait_agents = 0;      // lockstep: do not start before this many controls/referees registered
+  int wait_readers = 0;     // nor before this many table_state readers (players, recorder) matched
 };
 
 class Simulator {
@@ -68,6 +72,11 @@ class Simulator {
           wake_.notify_one();  // also a registration, which the start waits for
         }) {
     commands_ = sim2d::hold_all();
+    if (!o.camera_file.empty()) {
+      camera_.emplace(vision::load_sim_camera_config(o.camera_file), model_);
+      camera_writer_.emplace(participant_, bus::kCameraFrameTopic);
+      next_frame_s_ = 1.0 / camera_->config().fps;
+    }
     if (o.serve_at_start) sim2d::place_ball(state_, 0.0, 0.0, 0.3, 1.0);
   }
 
@@ -121,12 +130,25 @@ class Simulator {
     // the table state, on the others the controls need only the feedback.
     msg::RodFeedback feedback;
     msg::TableState table;
+    std::vector<msg::CameraFrame> frames;
     {
       std::lock_guard lock(mutex_);  // a reset or a placed ball changes the state
       feedback = service::feedback_msg(o_.common.table_id, tick, state_);
       table = service::to_msg(o_.common.table_id, tick, state_, events_);
       events_.clear();
+      // The frames whose latency has passed: captured at least latency_s before now.
+      while (!frames_.empty() && frames_.front().capture_time_s() + camera_->config().latency_s <=
+                                     state_.time_s + 1e-9) {
+        frames.push_back(std::move(frames_.front()));
+        frames.back().tick(tick);
+        frames_.pop_front();
+      }
+      frames_this_tick_ = !frames.empty();
     }
+    // Frames first: in lockstep the vision's estimate for this tick is on the players' path.
+    // The vision acks the tick after the last of them.
+    if (!frames.empty()) frames.back().last_in_tick(true);
+    for (const msg::CameraFrame& f : frames) camera_writer_->write(f);
     if (tick % o_.common.decision_ticks == 0) {
       state_writer_.write(table);
       feedback_writer_.write(feedback);
@@ -151,8 +173,7 @@ class Simulator {
       return feedback_writer_.matched() >= controls && state_writer_.matched() >= others;
     };
     auto ready = [&] {
-      return waited() >= o_.wait_agents && state_writer_.matched() >= o_.wait_readers &&
-             matched();
+      return waited() >= o_.wait_agents && state_writer_.matched() >= o_.wait_readers && matched();
     };
     std::unique_lock lock(mutex_);
     if (ready()) return;
@@ -174,10 +195,12 @@ class Simulator {
     }
   }
 
-  // Whether every registered agent that answers `tick` has (mutex_ held).
+  // Whether every registered agent that answers `tick` has (mutex_ held). A sensor answers
+  // only ticks with frames.
   bool answered(uint64_t tick) const {
     for (const auto& [id, a] : agents_) {
       if (a.lost || !waits_for(a) || tick % a.period_ticks != 0) continue;
+      if (a.role == kSensor && !frames_this_tick_) continue;
       if (a.answered_tick == UINT64_MAX || a.answered_tick < tick) return false;
     }
     return true;
@@ -195,6 +218,7 @@ class Simulator {
       if (Clock::now() > deadline) {
         for (auto& [id, a] : agents_)
           if (!a.lost && waits_for(a) && tick % a.period_ticks == 0 &&
+              !(a.role == kSensor && !frames_this_tick_) &&
               (a.answered_tick == UINT64_MAX || a.answered_tick < tick)) {
             a.lost = true;
             service::log(kName, "agent " + id + " did not answer tick " + std::to_string(tick) +
@@ -210,7 +234,10 @@ class Simulator {
   }
   // The simulator waits for the controls (their motor command is the answer) and the referee
   // (its ack); players answer their control, observers no one.
-  static bool waits_for(const Agent& a) { return a.role == kControl || a.role == kReferee; }
+  // A sensor (the vision service) acks each of its ticks once it has published what it saw.
+  static bool waits_for(const Agent& a) {
+    return a.role == kControl || a.role == kReferee || a.role == kSensor;
+  }
 
   void on_motor(const msg::MotorCommand& m) {
     drops_.received();
@@ -242,7 +269,7 @@ class Simulator {
       agents_.erase(c.agent_id());
       return;
     }
-    if (c.role() > kObserver) return drops_.drop("sim_control role " + std::to_string(c.role()));
+    if (c.role() > kSensor) return drops_.drop("sim_control role " + std::to_string(c.role()));
     // Any message of an agent registers it (the topic keeps only each agent's last message).
     auto [it, fresh] = agents_.try_emplace(
         c.agent_id(), Agent{c.role(), c.side(), std::max<uint32_t>(1, c.period_ticks())});
@@ -303,7 +330,28 @@ class Simulator {
         for (int r = 0; r < 4; ++r)
           commands_[side * 4 + r] = {sim2d::AxisCommand::hold_position(),
                                      sim2d::AxisCommand::hold_position()};
-    for (int i = 0; i < o_.common.tick_steps; ++i) sim2d::step(model_, state_, commands_, &events_);
+    for (int i = 0; i < o_.common.tick_steps; ++i) {
+      sim2d::step(model_, state_, commands_, &events_);
+      if (camera_ && state_.time_s >= next_frame_s_ - 1e-9) capture();
+    }
+  }
+
+  // A frame whose exposure ends now (mutex_ held).
+  void capture() {
+    camera_->render(state_, image_);
+    msg::CameraFrame f;
+    f.table_id(o_.common.table_id);
+    f.camera_id("sim");
+    f.frame_index(frame_index_++);
+    f.capture_time_s(state_.time_s);
+    f.exposure_s(camera_->config().exposure_s);
+    f.width(static_cast<uint16_t>(image_.cols));
+    f.height(static_cast<uint16_t>(image_.rows));
+    f.channels(static_cast<uint8_t>(image_.channels()));
+    const size_t n = image_.total() * image_.elemSize();
+    f.data().assign(image_.data, image_.data + n);
+    frames_.push_back(std::move(f));
+    next_frame_s_ += 1.0 / camera_->config().fps;
   }
 
   // What lockstep cost: the wall time from publishing a tick to its last answer, on decision
@@ -343,6 +391,14 @@ class Simulator {
   bus::Writer<msg::TableState, msg::TableStatePubSubType> state_writer_;
   bus::Writer<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
+  // The simulated camera, if any: frames wait in frames_ until their latency has passed.
+  std::optional<vision::SimCamera> camera_;
+  std::optional<bus::Writer<msg::CameraFrame, msg::CameraFramePubSubType>> camera_writer_;
+  std::deque<msg::CameraFrame> frames_;
+  cv::Mat image_;
+  double next_frame_s_ = 0;
+  uint64_t frame_index_ = 0;
+  bool frames_this_tick_ = false;  // mutex_
   service::DropCounter drops_;
   // Guards the table, the agents and the commands: the readers' threads handle their samples
   // at once; the loop publishes, waits and steps.
@@ -381,5 +437,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--serve", o.serve_at_start,
                "put a ball in play at the start (else the referee serves)");
+  app.add_option("--camera", o.camera_file,
+                 "publish the frames of this simulated camera on foos/camera_frame "
+                 "(vision/cameras/sim_below.yaml)")
+      ->check(CLI::ExistingFile);
   return service::run_service(kName, argc, argv, app, [&] { return Simulator(o).run(); });
 }

@@ -12,3 +12,12 @@ target_compile_definitions(bench_bus PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/b
 set_target_properties(bench_bus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_test(NAME bench_bus_runs COMMAND bench_bus 0.5)
 set_tests_properties(bench_bus_runs PROPERTIES TIMEOUT 120 LABELS services)
+
+add_executable(bench_vision bench_vision.cpp)
+target_link_libraries(bench_vision PRIVATE foos_service foos_vision)
+target_compile_definitions(bench_vision PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                                                FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml"
+                                                FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(bench_vision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_test(NAME bench_vision_runs COMMAND bench_vision 0.1)
+set_tests_properties(bench_vision_runs PROPERTIES TIMEOUT 120 LABELS services)

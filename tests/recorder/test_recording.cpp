@@ -109,6 +109,9 @@ msg::BallEstimate ball(int i) {
   m.vy_mps(v(i, 5));
   for (int k = 0; k < 16; ++k) m.covariance()[k] = v(i, 10 + k) * 1e-6;
   m.detected(i % 3 != 0);
+  m.tick(static_cast<uint64_t>(i) * 7);
+  m.estimate_time_s(v(i, 6));
+  m.lost(i % 4 == 0);
   return m;
 }
 

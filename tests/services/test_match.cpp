@@ -121,5 +121,45 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
   EXPECT_NE(log.find("restarts 1"), std::string::npos) << log;
 }
 
+// deploy/clusters/match-vision.yaml: the simulator's camera -> foos-vision -> foos/ball ->
+// the players, who never see the true ball. The match plays to its end, the vision sees the
+// ball in most frames, and (in lockstep) nearly every decision had its tick's estimate.
+TEST_F(Match, VisionInTheLoopMatchPlaysToItsEnd) {
+  std::vector<std::string> argv = {
+      bin("foos"),
+      "up",
+      std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match-vision.yaml",
+      "--set",
+      "OUT=" + out_,
+      "--set",
+      "TABLE_ID=t",
+      "--set",
+      "FIRST_TO=0",
+      "--set",
+      "TIME_LIMIT_S=8"};
+  ChildProcess cluster(argv, out_ + "/up.log");
+  ASSERT_EQ(cluster.wait(120s), 0) << cluster.output();
+  const std::string log = cluster.output();
+  EXPECT_NE(log.find("final score: home"), std::string::npos) << log;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      log, m, std::regex("foos-vision: stopped after (\\d+) frames, ball found in (\\d+)")))
+      << log;
+  const double frames = std::stod(m[1]), found = std::stod(m[2]);
+  // 200 fps over 8 s of play and the kickoff's wait.
+  EXPECT_GE(frames, 1600);
+  // Out of play (before the serve, in a goal pocket) or under a foot it is not seen.
+  EXPECT_GE(found / frames, 0.6);
+  for (const char* side : {"home", "away"}) {
+    ASSERT_TRUE(std::regex_search(
+        log, m,
+        std::regex(std::string("foos-opponent.") + side +
+                   ": stopped after (\\d+) decisions, (\\d+) without their tick's ball estimate")))
+        << log;
+    EXPECT_GT(std::stoi(m[1]), 350);
+    EXPECT_LE(std::stoi(m[2]), 2) << side;  // the first ticks, before the first frame is out
+  }
+}
+
 }  // namespace
 }  // namespace foos

@@ -30,7 +30,9 @@ struct TopicQos {
 //   after its agents still learns who registered; stale actions carry their tick and are ignored.
 // - ball: reliable, short history: agents in lockstep read each estimate.
 // - diagnostics: transient-local, last per process: a monitor joining late sees every counter.
-// - camera_frame: best effort, last few: a late frame is worth nothing and frames are large.
+// - camera_frame: reliable, last few: in lockstep the simulator waits for the vision's ack of
+//   each tick, so no frame may be lost on the way; in real time a slow reader only loses old
+//   frames (keep-last replaces them, the writer never blocks), and a late frame is worth nothing.
 TopicQos topic_qos(const std::string& topic) {
   if (topic == "foos/table_state" || topic == "foos/rod_feedback") return {true, false, 0};
   if (topic == "foos/home/rod_command" || topic == "foos/away/rod_command" ||
@@ -40,7 +42,7 @@ TopicQos topic_qos(const std::string& topic) {
   if (topic == "foos/sim_control") return {true, true, 1};
   if (topic == "foos/ball") return {true, false, 16};
   if (topic == "foos/diagnostics") return {true, true, 1};
-  if (topic == "foos/camera_frame") return {false, false, 4};
+  if (topic == "foos/camera_frame") return {true, false, 4};
   // The transport benchmark's ping-pong: like a command, reliable with a short history.
   if (topic == "foos/bench/ping" || topic == "foos/bench/pong") return {true, false, 16};
   throw std::invalid_argument("no QoS is defined for topic " + topic);

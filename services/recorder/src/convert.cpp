@@ -176,6 +176,9 @@ pb::BallEstimate to_proto(const msg::BallEstimate& m) {
   p.set_vy_mps(m.vy_mps());
   copy_array(m.covariance(), p.mutable_covariance());
   p.set_detected(m.detected());
+  p.set_tick(m.tick());
+  p.set_estimate_time_s(m.estimate_time_s());
+  p.set_lost(m.lost());
   return p;
 }
 
@@ -190,6 +193,9 @@ msg::BallEstimate from_proto(const pb::BallEstimate& p) {
   m.vy_mps(p.vy_mps());
   copy_array(p.covariance(), m.covariance());
   m.detected(p.detected());
+  m.tick(p.tick());
+  m.estimate_time_s(p.estimate_time_s());
+  m.lost(p.lost());
   return m;
 }
 
@@ -343,6 +349,8 @@ pb::Diagnostics to_proto(const msg::Diagnostics& m) {
   p.set_last_drop_reason(m.last_drop_reason());
   p.set_rate_hz(m.rate_hz());
   p.set_watchdog_trips(m.watchdog_trips());
+  p.set_processing_time_s(m.processing_time_s());
+  p.set_detection_rate(m.detection_rate());
   return p;
 }
 
@@ -356,6 +364,8 @@ msg::Diagnostics from_proto(const pb::Diagnostics& p) {
   m.last_drop_reason(p.last_drop_reason());
   m.rate_hz(p.rate_hz());
   m.watchdog_trips(p.watchdog_trips());
+  m.processing_time_s(p.processing_time_s());
+  m.detection_rate(p.detection_rate());
   return m;
 }
 

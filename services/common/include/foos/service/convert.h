@@ -36,12 +36,14 @@ DecodedRodCommand decode(const msg::RodCommand& m);
 msg::RodCommand encode(int role, const control::RodCommand& c);
 
 // Who an agent is to the simulator (SimControl.role): the simulator waits for controls and
-// referees in lockstep, a control for its side's players, nobody for observers.
+// referees and sensors (the vision service) in lockstep, a control for its side's players,
+// nobody for observers.
 enum AgentRole : uint8_t {
   kControlAgent = 0,
   kPlayerAgent = 1,
   kRefereeAgent = 2,
-  kObserverAgent = 3
+  kObserverAgent = 3,
+  kSensorAgent = 4
 };
 // A registration (kind 0) of `agent_id`; side 255 = none; it answers every period_ticks-th tick.
 msg::SimControl registration(const std::string& table_id, const std::string& agent_id,
