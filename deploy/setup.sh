@@ -19,7 +19,7 @@ packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git ca-certificates
   # libraries of the design
-  libbox2d-dev libeigen3-dev libopencv-dev libyaml-cpp-dev libcli11-dev
+  libbox2d-dev libeigen3-dev libopencv-dev libopencv-contrib-dev libyaml-cpp-dev libcli11-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libprotobuf-dev protobuf-compiler
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
