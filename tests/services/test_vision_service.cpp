@@ -9,6 +9,7 @@
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "../vision/shots.h"
 #include "child_process.h"
@@ -180,12 +181,17 @@ TEST_F(VisionService, VideoFileSourceGivesTheSameEstimatesAsTheDdsSource) {
     ASSERT_TRUE(cv::imwrite(dir_ + name, filmed.images[i]));
   }
   {
-    ChildProcess from_file({bin("foos-vision"), "--table-id", "t1", "--sim-camera", kCamera,
-                            "--source", dir_ + "/frame_%04d.png", "--fps", "200", "--exposure-s",
-                            "0.002", "--csv", dir_ + "/file.csv"},
-                           dir_ + "/file.log");
+    ChildProcess from_file(
+        {bin("foos-vision"), "--table-id", "t1", "--sim-camera", kCamera, "--source",
+         dir_ + "/frame_%04d.png", "--fps", "200", "--exposure-s", "0.002", "--csv",
+         dir_ + "/file.csv", "--debug-video", dir_ + "/debug.mp4"},
+        dir_ + "/file.log");
     ASSERT_EQ(from_file.wait(30s), 0) << from_file.output();
   }
+  // The annotated video has every frame.
+  cv::VideoCapture debug(dir_ + "/debug.mp4");
+  ASSERT_TRUE(debug.isOpened());
+  EXPECT_EQ(debug.get(cv::CAP_PROP_FRAME_COUNT), 40);
   ChildProcess vision(
       {bin("foos-vision"), "--table-id", "t1", "--sim-camera", kCamera, "--csv", dir_ + "/dds.csv"},
       dir_ + "/vision.log");
