@@ -93,16 +93,16 @@ Timing time_pipeline(const Clip& clip, const SimCameraConfig& config,
   p.learn_background(camera.background());
   std::vector<double> us;
   const auto start = Clock::now();
-  double offset = 0;
+  double t = 0;  // one clock over the clip's shots, which each start at 0
   while (Clock::now() - start < std::chrono::duration<double>(seconds)) {
-    p.reset();
     for (size_t i = 0; i < clip.images.size(); ++i) {
-      if (full) p.reset();
+      // A new shot starts a new track (searched whole once), as a new kickoff would.
+      if (full || i == 0 || clip.truth[i].time_s < clip.truth[i - 1].time_s) p.reset();
+      t += 1.0 / config.fps;
       const auto t0 = Clock::now();
-      p.process(clip.images[i], offset + clip.truth[i].time_s);
+      p.process(clip.images[i], t);
       us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
     }
-    offset += 100;
   }
   return {pct(us, 0.5), pct(us, 0.99)};
 }
