@@ -6,8 +6,10 @@ add_library(foos_learning STATIC
   src/mlp.cpp
   src/hyperparameters.cpp
   src/checkpoint.cpp
+  src/tick_tack.cpp
   ${FOOS_LEARNING_PROTO_SRCS}
 )
 target_include_directories(foos_learning PUBLIC include ${CMAKE_CURRENT_BINARY_DIR})
 target_include_directories(foos_learning SYSTEM PUBLIC ${Protobuf_INCLUDE_DIRS})
-target_link_libraries(foos_learning PUBLIC foos_config Eigen3::Eigen ${Protobuf_LIBRARIES})
+target_link_libraries(foos_learning PUBLIC foos_config foos_sim2d foos_players Eigen3::Eigen
+                                           ${Protobuf_LIBRARIES})

@@ -1,0 +1,105 @@
+// The paper-001 tasks as reinforcement-learning environments on one in-process table: the
+// agent controls some of one side's rods through the control library, decides every 20 ms of
+// table time (20 physics steps), and sees positions only (ball x, y; each controlled rod's
+// lateral position and angle) over its three last decision steps, in its side frame.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "foos/control/rod_controller.h"
+#include "foos/sim2d/step.h"
+#include "foos/sim2d/table_model.h"
+
+namespace foos::learning {
+
+enum class ActionSpace { Discrete, Continuous };
+
+// Discrete: per controlled rod two ternary choices (lateral, rotation), each 0, 1, 2 for
+// -1, hold, +1 (paper 001's l_t, r_t). Continuous: per rod a lateral target in [-1, 1] of the
+// travel and a rotation target in [0, 1] of kRotationRange, reached by the rods' PID.
+struct Action {
+  std::vector<int> discrete;      // 2 per controlled rod
+  std::vector<float> continuous;  // 2 per controlled rod
+};
+// Continuous rotation targets span [-kRotationRange/2, +kRotationRange/2] rad.
+inline constexpr double kRotationRange_rad = 3.14159265358979323846;
+
+struct StepResult {
+  double reward = 0;
+  bool terminal = false;   // the episode ended (the ball left the rod's reach, ...)
+  bool truncated = false;  // the step limit interrupted it
+};
+
+class Task {
+ public:
+  virtual ~Task() = default;
+  virtual std::string name() const = 0;
+  virtual int observation_size() const = 0;
+  virtual int controlled_rods() const = 0;
+  virtual void reset(uint64_t seed) = 0;
+  virtual StepResult step(const Action& action) = 0;
+  // The observation of the current state, observation_size() floats.
+  virtual void observe(float* out) const = 0;
+  virtual const sim2d::TableState& state() const = 0;
+  virtual const sim2d::TableModel& model() const = 0;
+};
+
+// Tick-tacking (paper 001, 4.2) on the midfield rod of `side`: the ball is placed anywhere along
+// the rod within reach of a figure, the rod at a random position and angle; +1 per contact with
+// a figure adjacent to the one that touched the ball last; at most 500 decision steps; the
+// episode ends when the ball leaves the rod's reach.
+class TickTackTask : public Task {
+ public:
+  struct Config {
+    int side = 0;
+    ActionSpace action_space = ActionSpace::Discrete;
+    int max_steps = 500;
+    int decision_steps = 20;  // physics steps per decision (20 ms)
+    // The ball is within reach while |ball x - rod x| stays below this (metres): a little
+    // more than a figure can touch (TableModel::reach_x_m).
+    double reach_margin_m = 0.01;
+  };
+  TickTackTask(const sim2d::TableModel& model, const Config& config);
+
+  std::string name() const override { return "tick_tack"; }
+  int observation_size() const override { return 3 * 4; }
+  int controlled_rods() const override { return 1; }
+  void reset(uint64_t seed) override;
+  StepResult step(const Action& action) override;
+  void observe(float* out) const override;
+  const sim2d::TableState& state() const override { return state_; }
+  const sim2d::TableModel& model() const override { return model_; }
+
+  // For hand-built situations (tests, scenarios): change the state, then restart the
+  // observation history from it.
+  sim2d::TableState& mutable_state() { return state_; }
+  void restart_history();
+
+  int tick_tacks() const { return tick_tacks_; }
+  int steps() const { return steps_; }
+  // The reward of one contact: +1 when `figure` (index along the rod) is adjacent to the last
+  // figure that touched the ball, else 0. Updates the last figure.
+  double contact_reward(int figure);
+
+ private:
+  std::array<float, 4> positions() const;  // ball x, y; rod lateral, angle (side frame)
+
+  sim2d::TableModel model_;
+  Config config_;
+  int rod_;
+  sim2d::TableState state_;
+  control::RodController controller_;
+  sim2d::MotorCommands motors_;
+  std::vector<sim2d::Event> events_;
+  std::array<std::array<float, 4>, 3> history_{};  // oldest first
+  int last_figure_ = -1;
+  int steps_ = 0;
+  int tick_tacks_ = 0;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace foos::learning

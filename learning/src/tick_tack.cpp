@@ -1,0 +1,127 @@
+#include <cmath>
+#include <stdexcept>
+
+#include "foos/control/players.h"
+#include "foos/learning/task.h"
+#include "foos/sim2d/frames.h"
+
+namespace foos::learning {
+
+namespace {
+
+control::ControllerConfig controller_config(const sim2d::TableModel& model, int rod) {
+  control::ControllerConfig c;
+  c.limits.travel_m = model.rods[rod].travel_m;
+  return c;
+}
+
+sim2d::AxisCommand to_motor(const control::AxisOutput& a) {
+  return a.hold ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u);
+}
+
+}  // namespace
+
+TickTackTask::TickTackTask(const sim2d::TableModel& model, const Config& config)
+    : model_(model),
+      config_(config),
+      rod_(sim2d::rod_of(config.side, sim2d::Role::Midfield)),
+      state_(sim2d::initial_state(model_)),
+      controller_(controller_config(model_, rod_)),
+      motors_(sim2d::hold_all()) {
+  if (config.side != 0 && config.side != 1)
+    throw std::invalid_argument("TickTackTask: side must be 0 (home) or 1 (away)");
+  if (config.max_steps < 1 || config.decision_steps < 1)
+    throw std::invalid_argument("TickTackTask: max_steps and decision_steps must be >= 1");
+}
+
+void TickTackTask::reset(uint64_t seed) {
+  rng_.seed(seed);
+  state_ = sim2d::initial_state(model_);
+  const sim2d::RodModel& rod = model_.rods[rod_];
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // The rod anywhere in its travel, at any angle between hanging and lifted.
+  sim2d::place_rod(model_, state_, rod_, u(rng_) * rod.travel_m, u(rng_) * 0.8);
+  // The ball at rest in front of or behind the rod, within a figure's reach, anywhere along it.
+  const double side_x = (u(rng_) > 0 ? 1.0 : -1.0) * (model_.ball_radius_m + 0.012);
+  const double y = u(rng_) * (model_.half_width_m - model_.ball_radius_m - 0.01);
+  sim2d::place_ball(state_, rod.x_m + side_x, y);
+  controller_ = control::RodController(controller_config(model_, rod_));
+  motors_ = sim2d::hold_all();
+  last_figure_ = -1;
+  steps_ = 0;
+  tick_tacks_ = 0;
+  restart_history();
+}
+
+void TickTackTask::restart_history() {
+  const std::array<float, 4> p = positions();
+  history_ = {p, p, p};
+}
+
+std::array<float, 4> TickTackTask::positions() const {
+  const int side = config_.side;
+  const sim2d::Vec2 ball = sim2d::to_side_frame(side, {state_.ball.x_m, state_.ball.y_m});
+  const sim2d::RodState& r = state_.rods[rod_];
+  return {static_cast<float>(ball.x), static_cast<float>(ball.y),
+          static_cast<float>(sim2d::rod_value_to_side_frame(side, r.lateral.position)),
+          static_cast<float>(sim2d::rod_value_to_side_frame(side, r.rotary.position))};
+}
+
+void TickTackTask::observe(float* out) const {
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 4; ++i) out[4 * k + i] = history_[k][i];
+}
+
+double TickTackTask::contact_reward(int figure) {
+  const bool alternating = last_figure_ >= 0 && std::abs(figure - last_figure_) == 1;
+  last_figure_ = figure;
+  if (!alternating) return 0.0;
+  ++tick_tacks_;
+  return 1.0;
+}
+
+StepResult TickTackTask::step(const Action& action) {
+  control::RodCommand side_command;
+  if (config_.action_space == ActionSpace::Discrete) {
+    if (action.discrete.size() != 2)
+      throw std::invalid_argument("TickTackTask: 2 discrete actions");
+    for (int a : action.discrete)
+      if (a < 0 || a > 2) throw std::invalid_argument("TickTackTask: discrete action not in 0..2");
+    side_command.mode = control::Mode::Discrete;
+    side_command.lateral = action.discrete[0] - 1;
+    side_command.rotary = action.discrete[1] - 1;
+  } else {
+    if (action.continuous.size() != 2)
+      throw std::invalid_argument("TickTackTask: 2 continuous actions");
+    const double lateral = std::clamp<double>(action.continuous[0], -1.0, 1.0);
+    const double rotation = std::clamp<double>(action.continuous[1], 0.0, 1.0);
+    side_command = control::target_command(lateral, (rotation - 0.5) * kRotationRange_rad);
+  }
+  controller_.set_command(control::command_to_table_frame(config_.side, side_command),
+                          state_.time_s);
+  StepResult result;
+  for (int i = 0; i < config_.decision_steps; ++i) {
+    const sim2d::RodState& r = state_.rods[rod_];
+    const control::RodOutput out =
+        controller_.update({state_.time_s, r.lateral.position, r.rotary.position});
+    motors_[rod_] = {to_motor(out.lateral), to_motor(out.rotary)};
+    events_.clear();
+    sim2d::step(model_, state_, motors_, &events_);
+    for (const sim2d::Event& e : events_)
+      if (e.type == sim2d::EventType::Touch && e.rod == rod_)
+        result.reward += contact_reward(e.figure);  // its index along the rod
+    const double dx = std::abs(state_.ball.x_m - model_.rods[rod_].x_m);
+    if (!state_.ball.in_play || dx > model_.reach_x_m + config_.reach_margin_m) {
+      result.terminal = true;
+      break;
+    }
+  }
+  ++steps_;
+  history_[0] = history_[1];
+  history_[1] = history_[2];
+  history_[2] = positions();
+  if (!result.terminal && steps_ >= config_.max_steps) result.truncated = true;
+  return result;
+}
+
+}  // namespace foos::learning

@@ -1,0 +1,121 @@
+// The tick-tack task's reward, ends and observation on hand-built situations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "foos/learning/task.h"
+#include "foos/sim2d/frames.h"
+
+namespace foos::learning {
+namespace {
+
+const sim2d::TableModel& model() {
+  static const sim2d::TableModel m = sim2d::build_model(sim2d::TableConfig::defaults());
+  return m;
+}
+
+Action hold() {
+  return {{1, 1}, {}};
+}
+
+TEST(TickTack, OnlyAContactWithAnAdjacentFigureEarnsOne) {
+  TickTackTask task(model(), {});
+  task.reset(1);
+  EXPECT_EQ(task.contact_reward(2), 0.0);  // the first contact: nothing to alternate with
+  EXPECT_EQ(task.contact_reward(3), 1.0);  // the neighbour
+  EXPECT_EQ(task.contact_reward(3), 0.0);  // the same figure again
+  EXPECT_EQ(task.contact_reward(2), 1.0);
+  EXPECT_EQ(task.contact_reward(0), 0.0);  // two figures away
+  EXPECT_EQ(task.tick_tacks(), 2);
+}
+
+// The ball rolls along the rod from figure 2 into the side of figure 3 (rod hanging, holding):
+// the physics' contact earns the +1.
+TEST(TickTack, ABallRolledFromOneFigureIntoTheNextEarnsOne) {
+  TickTackTask task(model(), {});
+  task.reset(1);
+  const int rod = sim2d::rod_of(0, sim2d::Role::Midfield);
+  sim2d::TableState& s = task.mutable_state();
+  sim2d::place_rod(model(), s, rod, 0.0, 0.0);
+  const sim2d::RodModel& r = model().rods[rod];
+  const double y2 = model().figures[r.first_figure + 2].y_on_rod_m;
+  const double y3 = model().figures[r.first_figure + 3].y_on_rod_m;
+  // Half-way between the two feet, in the rod's plane, rolling toward figure 3.
+  sim2d::place_ball(s, r.x_m, 0.5 * (y2 + y3), 0.0, y3 > y2 ? 0.5 : -0.5);
+  task.contact_reward(2);  // figure 2 touched it last
+  double reward = 0;
+  for (int i = 0; i < 10 && reward == 0; ++i) reward += task.step(hold()).reward;
+  EXPECT_EQ(reward, 1.0);
+  EXPECT_EQ(task.tick_tacks(), 1);
+}
+
+TEST(TickTack, TheEpisodeEndsWhenTheBallLeavesTheRodsReach) {
+  TickTackTask task(model(), {});
+  task.reset(2);
+  const int rod = sim2d::rod_of(0, sim2d::Role::Midfield);
+  sim2d::TableState& s = task.mutable_state();
+  sim2d::place_rod(model(), s, rod, 0.0, M_PI / 2);  // lifted: the ball passes under
+  sim2d::place_ball(s, model().rods[rod].x_m + 0.03, 0.01, 2.0, 0.0);
+  StepResult r;
+  int steps = 0;
+  while (!r.terminal && !r.truncated) r = task.step(hold()), ++steps;
+  EXPECT_TRUE(r.terminal);
+  // 2 m/s leaves the reach (about 0.05 m beyond 0.03 m) within two decision steps.
+  EXPECT_LE(steps, 2);
+}
+
+TEST(TickTack, TheStepLimitTruncates) {
+  TickTackTask::Config c;
+  c.max_steps = 5;
+  TickTackTask task(model(), c);
+  task.reset(3);
+  sim2d::place_rod(model(), task.mutable_state(), sim2d::rod_of(0, sim2d::Role::Midfield), 0.0,
+                   M_PI / 2);
+  StepResult r;
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_FALSE(r.truncated);
+    r = task.step(hold());
+  }
+  EXPECT_TRUE(r.truncated);
+  EXPECT_FALSE(r.terminal);
+}
+
+// The same situation seen from either side gives the same observation.
+TEST(TickTack, MirroredSidesGiveTheSameObservation) {
+  TickTackTask::Config home_config, away_config;
+  away_config.side = 1;
+  TickTackTask home(model(), home_config), away(model(), away_config);
+  home.reset(4);
+  away.reset(4);
+  const int h = sim2d::rod_of(0, sim2d::Role::Midfield),
+            a = sim2d::rod_of(1, sim2d::Role::Midfield);
+  sim2d::place_rod(model(), home.mutable_state(), h, 0.02, 0.3);
+  sim2d::place_ball(home.mutable_state(), model().rods[h].x_m + 0.02, 0.1);
+  // The away side's picture: turned 180 degrees about z.
+  sim2d::place_rod(model(), away.mutable_state(), a, -0.02, -0.3);
+  sim2d::place_ball(away.mutable_state(), model().rods[a].x_m - 0.02, -0.1);
+  ASSERT_NEAR(model().rods[a].x_m, -model().rods[h].x_m, 1e-12);
+  home.restart_history();
+  away.restart_history();
+  std::vector<float> oh(home.observation_size()), oa(away.observation_size());
+  home.observe(oh.data());
+  away.observe(oa.data());
+  for (size_t i = 0; i < oh.size(); ++i) EXPECT_NEAR(oh[i], oa[i], 1e-6) << i;
+  // And the same action moves both the same way in their own frames.
+  const Action up{{2, 1}, {}};
+  home.step(up);
+  away.step(up);
+  home.observe(oh.data());
+  away.observe(oa.data());
+  for (size_t i = 8; i < oh.size(); ++i) EXPECT_NEAR(oh[i], oa[i], 1e-4) << i;
+}
+
+TEST(TickTack, BadActionsAreRefused) {
+  TickTackTask task(model(), {});
+  task.reset(5);
+  EXPECT_THROW(task.step({{1}, {}}), std::invalid_argument);
+  EXPECT_THROW(task.step({{1, 3}, {}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace foos::learning
