@@ -25,7 +25,9 @@ struct Options {
   std::string rod = "midfield";    // paper policies: the rod they drive
   uint64_t player_seed = 1;
   std::string ball = "truth";  // truth: table_state's ball; vision: foos/ball
-  double ball_wait_s = 0.05;   // lockstep: wall time to wait for the tick's ball estimate
+  // Lockstep: wall time to wait for the tick's ball estimate. Generous: on a loaded machine the
+  // vision took over 50 ms now and then; only a dead vision service makes it expire.
+  double ball_wait_s = 0.5;
 };
 
 std::unique_ptr<control::Player> make_player(const Options& o, const sim2d::TableModel& model,

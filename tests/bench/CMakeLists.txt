@@ -21,3 +21,8 @@ target_compile_definitions(bench_vision PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR
 set_target_properties(bench_vision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_test(NAME bench_vision_runs COMMAND bench_vision 0.1)
 set_tests_properties(bench_vision_runs PROPERTIES TIMEOUT 120 LABELS services)
+
+add_executable(bench_learning bench_learning.cpp)
+target_link_libraries(bench_learning PRIVATE foos_learning)
+set_target_properties(bench_learning PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_test(NAME bench_learning_runs COMMAND bench_learning 0.02)

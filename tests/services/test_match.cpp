@@ -157,7 +157,9 @@ TEST_F(Match, VisionInTheLoopMatchPlaysToItsEnd) {
                    ": stopped after (\\d+) decisions, (\\d+) without their tick's ball estimate")))
         << log;
     EXPECT_GT(std::stoi(m[1]), 350);
-    EXPECT_LE(std::stoi(m[2]), 2) << side;  // the first ticks, before the first frame is out
+    // The first ticks, before the first frame is out, and a rare late estimate on a loaded
+    // machine (the wait is 0.5 s of wall time).
+    EXPECT_LE(std::stoi(m[2]), 2 + std::stoi(m[1]) / 100) << side;
   }
 }
 

@@ -1,0 +1,31 @@
+# Paper 001, 5.2: forward passing (passer, opponent, receiver), discrete actions, 6 hidden layers
+# of 256 (two controlled rods plus the opponent's), 60 M decision steps.
+behaviors:
+  forward_pass_discrete:
+    trainer_type: ppo
+    hyperparameters:
+      batch_size: 512
+      buffer_size: 20480
+      learning_rate: 3.0e-4
+      learning_rate_schedule: linear
+      beta: 5.0e-3
+      epsilon: 0.2
+      lambd: 0.95
+      num_epoch: 3
+    network_settings:
+      hidden_units: 256      # paper
+      num_layers: 6          # paper
+      normalize: true
+    reward_signals:
+      extrinsic:
+        gamma: 0.99
+        strength: 1.0
+    max_steps: 60.0e6        # paper
+    time_horizon: 128
+    summary_freq: 200000
+    checkpoint_interval: 1000000
+foos:
+  task: forward_pass
+  action_space: discrete
+  num_envs: 64
+  seed: 1
