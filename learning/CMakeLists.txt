@@ -8,6 +8,7 @@ add_library(foos_learning STATIC
   src/checkpoint.cpp
   src/tick_tack.cpp
   src/task_batch.cpp
+  src/ppo.cpp
   ${FOOS_LEARNING_PROTO_SRCS}
 )
 target_include_directories(foos_learning PUBLIC include ${CMAKE_CURRENT_BINARY_DIR})
