@@ -26,3 +26,8 @@ add_executable(bench_learning bench_learning.cpp)
 target_link_libraries(bench_learning PRIVATE foos_learning)
 set_target_properties(bench_learning PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_test(NAME bench_learning_runs COMMAND bench_learning 0.02)
+
+add_executable(bench_ppo bench_ppo.cpp)
+target_link_libraries(bench_ppo PRIVATE foos_learning)
+set_target_properties(bench_ppo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_test(NAME bench_ppo_runs COMMAND bench_ppo 0.05 4 16 2)
