@@ -192,7 +192,9 @@ void Ppo::update() {
   const auto t0 = Clock::now();
   const int total = horizon_ * n_;
   const int mb = std::min(hp_.batch_size, total);
-  const double progress = std::min(1.0, double(stats_.steps) / std::max<int64_t>(1, hp_.max_steps));
+  // Progress at the start of this rollout: the update's own steps are not yet trained on.
+  const double progress = std::min(
+      1.0, double(stats_.steps - total) / static_cast<double>(std::max<int64_t>(1, hp_.max_steps)));
   const double lr = hp_.learning_rate_schedule == LearningRateSchedule::kLinear
                         ? hp_.learning_rate * std::max(0.0, 1.0 - progress)
                         : hp_.learning_rate;
@@ -264,6 +266,29 @@ void Ppo::update() {
   }
   ++stats_.updates;
   stats_.update_s += since(t0);
+}
+
+Policy Ppo::export_policy() const {
+  Policy p;
+  p.task = batch_.task(0).name();
+  p.action_space = ActionSpace::Discrete;
+  p.observation_size = obs_size_;
+  p.discrete_branches.assign(dist_.num_branches(), 3);
+  auto net = [](const Mlp<float>& m) {
+    NetworkParameters n;
+    n.layer_sizes = m.config().layer_sizes;
+    n.activation = m.config().activation;
+    n.parameters.assign(m.parameters().data(), m.parameters().data() + m.parameter_count());
+    return n;
+  };
+  p.policy_network = net(policy_);
+  p.value_network = net(value_);
+  if (hp_.normalize) {
+    p.normalizer.count = normalizer_.count;
+    p.normalizer.mean.assign(normalizer_.mean.data(), normalizer_.mean.data() + obs_size_);
+    p.normalizer.var.assign(normalizer_.var.data(), normalizer_.var.data() + obs_size_);
+  }
+  return p;
 }
 
 void Ppo::iterate() {

@@ -8,6 +8,7 @@
 #include "render_command.h"
 #include "replay_command.h"
 #include "scenario_command.h"
+#include "train_command.h"
 #include "up_command.h"
 #include "vision_calibrate_command.h"
 #include "vision_track_command.h"
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
       add_up_command(foos),
       add_replay_command(foos),
       add_render_command(foos),
+      add_train_command(foos),
       add_vision_calibrate_command(*vision),
       add_vision_track_command(*vision),
   };

@@ -11,6 +11,7 @@
 #include <deque>
 #include <random>
 
+#include "foos/learning/checkpoint.h"
 #include "foos/learning/distributions.h"
 #include "foos/learning/hyperparameters.h"
 #include "foos/learning/mlp.h"
@@ -51,6 +52,8 @@ class Ppo {
   const Mlp<float>& value() const { return value_; }
   const RunningNormalizer& normalizer() const { return normalizer_; }
   int branches() const { return dist_.num_branches(); }
+  // The trained policy as a file's content (checkpoint.h), for foos eval and foos-agent.
+  Policy export_policy() const;
 
   // The most likely actions for raw observations (observation size x n), as the task's
   // Action (discrete indices 0..2).
