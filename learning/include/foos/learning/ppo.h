@@ -72,6 +72,7 @@ class Ppo {
   Adam<float> policy_adam_, value_adam_;
   RunningNormalizer normalizer_;
   std::mt19937_64 rng_;
+  ParallelFor pool_;  // the update's policy and value steps side by side
 
   // The rollout buffer, one column per (step, table), step-major.
   Matrix obs_;               // normalised observations
