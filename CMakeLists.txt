@@ -12,6 +12,14 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Warnings everywhere. No fused multiply-add contraction, so a physics run gives the same bits
 # whatever the CPU (the determinism golden hash depends on it).
 add_compile_options(-Wall -Wextra -ffp-contract=off)
+# Vector units for Eigen (the learners' MLP ran 2.5x slower with SSE2 only, bench_learning).
+# For every target alike: Eigen's fixed-size types are aligned by them, so files compiled with
+# and without would disagree on struct layouts (seen: garbage through foos vision track once
+# only the learning library had them). AVX2 + FMA: x86 CPUs since about 2013;
+# -DFOOS_SIMD="" builds without. Our own code keeps -ffp-contract=off, so no FMA changes its
+# arithmetic.
+set(FOOS_SIMD "-mavx2;-mfma" CACHE STRING "SIMD flags for every target")
+add_compile_options(${FOOS_SIMD})
 
 find_package(box2d REQUIRED)
 find_package(yaml-cpp REQUIRED)

@@ -15,8 +15,3 @@ target_include_directories(foos_learning PUBLIC include ${CMAKE_CURRENT_BINARY_D
 target_include_directories(foos_learning SYSTEM PUBLIC ${Protobuf_INCLUDE_DIRS})
 target_link_libraries(foos_learning PUBLIC foos_config foos_sim2d foos_players Eigen3::Eigen
                                            ${Protobuf_LIBRARIES})
-# Eigen's products want the vector units: with SSE2 only, a 4x256 MLP ran 2.5x slower here
-# (bench_learning). AVX2 + FMA runs on x86 CPUs since about 2013; PUBLIC so that every file
-# using these Eigen types is compiled alike. -DFOOS_LEARNING_SIMD="" turns it off.
-set(FOOS_LEARNING_SIMD "-mavx2;-mfma" CACHE STRING "SIMD flags of foos_learning and its users")
-target_compile_options(foos_learning PUBLIC ${FOOS_LEARNING_SIMD})

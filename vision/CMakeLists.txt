@@ -13,3 +13,6 @@ target_link_libraries(foos_vision PUBLIC foos_sim2d foos_config Eigen3::Eigen
                                          opencv_core opencv_imgproc opencv_calib3d opencv_aruco
                                          opencv_videoio opencv_imgcodecs)
 target_include_directories(foos_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# GCC 12 reports Eigen's 2-vector AVX loads as out of bounds (a false positive of its
+# -Warray-bounds with -mavx2; the code reads inside the object).
+target_compile_options(foos_vision PRIVATE -Wno-array-bounds)
