@@ -75,7 +75,6 @@ class Vision {
     if (!o.sim_camera_file.empty()) {
       sim.emplace(vision::load_sim_camera_config(o.sim_camera_file), model_);
       calibration = vision::Calibration::of(sim->camera(), model_.ball_radius_m);
-      if (predict_ahead_s_ < 0) predict_ahead_s_ = sim->config().latency_s;
     } else if (!o.calibration_file.empty()) {
       calibration = vision::load_calibration(o.calibration_file);
     } else {
@@ -83,7 +82,10 @@ class Vision {
           "foos-vision: give --calibration CAM.yaml (a real camera) or "
           "--sim-camera SIM.yaml (the simulated one)");
     }
-    predict_ahead_s_ = o.predict_ahead_s >= 0 ? o.predict_ahead_s : std::max(0.0, predict_ahead_s_);
+    // Default: the simulated camera's latency (capture to delivery), 0 for a real camera.
+    predict_ahead_s_ = o.predict_ahead_s >= 0 ? o.predict_ahead_s
+                       : sim                  ? sim->config().latency_s
+                                              : 0.0;
     size_ = calibration.intrinsics.size();
     vision::DetectorConfig detector =
         o.sim_camera_file.empty() ||
@@ -313,7 +315,7 @@ class Vision {
 
   Options o_;
   sim2d::TableModel model_;
-  double predict_ahead_s_ = -1;
+  double predict_ahead_s_ = 0;
   cv::Size size_;
   bus::Participant participant_;
   bus::Writer<msg::BallEstimate, msg::BallEstimatePubSubType> ball_writer_;

@@ -52,7 +52,6 @@ Clip film(const SimCameraConfig& config, const sim2d::TableModel& model, int sho
           double seconds, bool lift, double* render_us) {
   SimCamera camera(config, model);
   Clip clip;
-  double total_us = 0;
   for (const vision::testing::Shot& s : vision::testing::random_shots(shots, 0.5, max_v, 3)) {
     vision::testing::film_shot(
         model, camera, s, seconds,
@@ -73,8 +72,7 @@ Clip film(const SimCameraConfig& config, const sim2d::TableModel& model, int sho
     state.ball.x_m = -0.4 + 0.002 * i;
     camera.render(state, out);
   }
-  total_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-  *render_us = total_us / n;
+  *render_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / n;
   return clip;
 }
 

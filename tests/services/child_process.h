@@ -3,6 +3,7 @@
 #pragma once
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -10,6 +11,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -29,6 +31,18 @@ inline void use_private_domain(int offset = 0) {
   const int domain = 10 + (getpid() * 7 + offset) % 200;
   setenv("FOOS_DOMAIN", std::to_string(domain).c_str(), 1);
   setenv("FASTDDS_DEFAULT_PROFILES_FILE", FOOS_DDS_PROFILE, 1);
+}
+
+// A fresh, empty folder named after the running test, on its own DDS domain (offset + the
+// test's line): the set-up of every process test.
+inline std::string fresh_test_folder(const std::string& prefix, int domain_offset) {
+  const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+  use_private_domain(domain_offset + t->line());
+  const std::string dir =
+      ::testing::TempDir() + prefix + "-" + std::to_string(getpid()) + "-" + t->name();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
 }
 
 class ChildProcess {

@@ -25,14 +25,7 @@ long long number_after(const std::string& text, const std::string& prefix) {
 
 class Match : public ::testing::Test {
  protected:
-  void SetUp() override {
-    testing::use_private_domain(1000 +
-                                ::testing::UnitTest::GetInstance()->current_test_info()->line());
-    out_ = ::testing::TempDir() + "match-" + std::to_string(getpid()) + "-" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::filesystem::remove_all(out_);
-    std::filesystem::create_directories(out_);
-  }
+  void SetUp() override { out_ = testing::fresh_test_folder("match", 1000); }
   std::vector<std::string> up(const std::vector<std::string>& sets) {
     std::vector<std::string> argv = {
         bin("foos"), "up",          std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match.yaml",

@@ -68,14 +68,7 @@ std::string read_all(const std::string& path) {
 
 class VisionService : public ::testing::Test {
  protected:
-  void SetUp() override {
-    testing::use_private_domain(3000 +
-                                ::testing::UnitTest::GetInstance()->current_test_info()->line());
-    dir_ = ::testing::TempDir() + "vision-" + std::to_string(getpid()) + "-" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = testing::fresh_test_folder("vision", 3000); }
   std::string dir_;
 };
 
