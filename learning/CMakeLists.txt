@@ -6,6 +6,7 @@ add_library(foos_learning STATIC
   src/mlp.cpp
   src/hyperparameters.cpp
   src/checkpoint.cpp
+  src/observation.cpp
   src/tick_tack.cpp
   src/task_batch.cpp
   src/ppo.cpp

@@ -106,6 +106,7 @@ void TaskBatch::step(const std::vector<Action>& actions, std::vector<float>& obs
   terminal.resize(n);
   truncated.resize(n);
   std::vector<uint8_t> finished(n, 0);
+  metrics_.resize(n);
   pool_.run(size(), [&](int i) {
     Task& t = *tasks_[i];
     const StepResult r = t.step(actions[i]);
@@ -118,16 +119,22 @@ void TaskBatch::step(const std::vector<Action>& actions, std::vector<float>& obs
     if (r.terminal || r.truncated) {
       t.observe(final_obs_.data() + static_cast<size_t>(i) * obs_size_);
       finished[i] = 1;
+      metrics_[i] = t.metrics();
       t.reset(episode_seed(seed_, i, ++episodes_[i]));
     }
     t.observe(o);
   });
   for (size_t i = 0; i < n; ++i)
     if (finished[i]) {
-      ended.push_back({static_cast<int>(i), returns_[i], lengths_[i], truncated[i] != 0});
+      ended.push_back({static_cast<int>(i), returns_[i], lengths_[i], truncated[i] != 0,
+                       std::move(metrics_[i])});
       returns_[i] = 0;
       lengths_[i] = 0;
     }
+}
+
+void TaskBatch::set_lesson(int lesson) {
+  for (auto& t : tasks_) t->set_lesson(lesson);
 }
 
 }  // namespace foos::learning

@@ -27,7 +27,8 @@ TickTackTask::TickTackTask(const sim2d::TableModel& model, const Config& config)
       rod_(sim2d::rod_of(config.side, sim2d::Role::Midfield)),
       state_(sim2d::initial_state(model_)),
       controller_(controller_config(model_, rod_)),
-      motors_(sim2d::hold_all()) {
+      motors_(sim2d::hold_all()),
+      history_(ObservationLayout{{ObservedRod{false, control::Role::Midfield}}, 0}) {
   if (config.side != 0 && config.side != 1)
     throw std::invalid_argument("TickTackTask: side must be 0 (home) or 1 (away)");
   if (config.max_steps < 1 || config.decision_steps < 1)
@@ -54,23 +55,10 @@ void TickTackTask::reset(uint64_t seed) {
 }
 
 void TickTackTask::restart_history() {
-  const std::array<float, 4> p = positions();
-  history_ = {p, p, p};
+  history_.restart(control::view_of(model_, state_, config_.side));
 }
 
-std::array<float, 4> TickTackTask::positions() const {
-  const int side = config_.side;
-  const sim2d::Vec2 ball = sim2d::to_side_frame(side, {state_.ball.x_m, state_.ball.y_m});
-  const sim2d::RodState& r = state_.rods[rod_];
-  return {static_cast<float>(ball.x), static_cast<float>(ball.y),
-          static_cast<float>(sim2d::rod_value_to_side_frame(side, r.lateral.position)),
-          static_cast<float>(sim2d::rod_value_to_side_frame(side, r.rotary.position))};
-}
-
-void TickTackTask::observe(float* out) const {
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < 4; ++i) out[4 * k + i] = history_[k][i];
-}
+void TickTackTask::observe(float* out) const { history_.write(out, nullptr); }
 
 double TickTackTask::contact_reward(int figure) {
   const bool alternating = last_figure_ >= 0 && std::abs(figure - last_figure_) == 1;
@@ -81,22 +69,7 @@ double TickTackTask::contact_reward(int figure) {
 }
 
 StepResult TickTackTask::step(const Action& action) {
-  control::RodCommand side_command;
-  if (config_.action_space == ActionSpace::Discrete) {
-    if (action.discrete.size() != 2)
-      throw std::invalid_argument("TickTackTask: 2 discrete actions");
-    for (int a : action.discrete)
-      if (a < 0 || a > 2) throw std::invalid_argument("TickTackTask: discrete action not in 0..2");
-    side_command.mode = control::Mode::Discrete;
-    side_command.lateral = action.discrete[0] - 1;
-    side_command.rotary = action.discrete[1] - 1;
-  } else {
-    if (action.continuous.size() != 2)
-      throw std::invalid_argument("TickTackTask: 2 continuous actions");
-    const double lateral = std::clamp<double>(action.continuous[0], -1.0, 1.0);
-    const double rotation = std::clamp<double>(action.continuous[1], 0.0, 1.0);
-    side_command = control::target_command(lateral, (rotation - 0.5) * kRotationRange_rad);
-  }
+  const control::RodCommand side_command = rod_command_of(config_.action_space, action, 0, 1);
   controller_.set_command(control::command_to_table_frame(config_.side, side_command),
                           state_.time_s);
   StepResult result;
@@ -117,9 +90,7 @@ StepResult TickTackTask::step(const Action& action) {
     }
   }
   ++steps_;
-  history_[0] = history_[1];
-  history_[1] = history_[2];
-  history_[2] = positions();
+  history_.push(control::view_of(model_, state_, config_.side));
   if (!result.terminal && steps_ >= config_.max_steps) result.truncated = true;
   return result;
 }

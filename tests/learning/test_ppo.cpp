@@ -38,6 +38,10 @@ class ReachTask : public Task {
   }
   const sim2d::TableState& state() const override { return state_; }
   const sim2d::TableModel& model() const override { return model_; }
+  ActionSpace action_space() const override { return ActionSpace::Discrete; }
+  int side() const override { return 0; }
+  ObservationLayout layout() const override { return {}; }  // not a table's observation
+  std::vector<control::Role> controlled_roles() const override { return {}; }
 
  private:
   double p_ = 0, g_ = 0;

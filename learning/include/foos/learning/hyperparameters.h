@@ -22,6 +22,19 @@ std::string to_string(ActionSpace a);
 // The tasks a training file may name (foos.task), as Task::name() spells them.
 const std::vector<std::string>& task_names();
 
+// One lesson of a curriculum, as ML-Agents' environment_parameters.<p>.curriculum lists them:
+// the task plays lesson `value` until the completion criteria hold, then the next one; the last
+// lesson's criteria are unused.
+struct Lesson {
+  std::string name;
+  int value = 0;                    // Task::set_lesson's argument
+  std::string measure = "reward";   // "reward": mean return of the last min_lesson_length
+                                    // episodes; "progress": steps / max_steps
+  double threshold = 0;             // move on when the measure reaches it
+  int min_lesson_length = 100;      // episodes played in the lesson before moving on
+  bool operator==(const Lesson&) const = default;
+};
+
 // Defaults are ML-Agents' PPO defaults where it has the key (learning/README.md lists each with
 // ML-Agents' recommended range); counts of steps are agent decision steps summed over all tables.
 struct Hyperparameters {
@@ -64,6 +77,14 @@ struct Hyperparameters {
   double value_loss_coef = 0.5;               // weight of the value loss (ML-Agents uses 0.5)
   std::string results_dir = "results";   // checkpoints, CSV log, plots go to results_dir/<name>/
   std::string log_csv = "progress.csv";  // file name inside results_dir/<name>/
+  bool reward_shaping = false;           // the paper's movement penalty and stillness reward
+  // Forward pass: the opponent midfield's rule-based policy ("oscillating", "tracking",
+  // "biased_random", "deceptive"), or "all" for one drawn per episode.
+  std::string opponent = "all";
+  int lesson = 0;  // the task's lesson throughout when there is no curriculum
+
+  // environment_parameters.lesson.curriculum; empty: no curriculum
+  std::vector<Lesson> curriculum;
 
   bool operator==(const Hyperparameters&) const = default;
 };

@@ -11,22 +11,11 @@
 #include <vector>
 
 #include "foos/control/rod_controller.h"
+#include "foos/learning/observation.h"
 #include "foos/sim2d/step.h"
 #include "foos/sim2d/table_model.h"
 
 namespace foos::learning {
-
-enum class ActionSpace { Discrete, Continuous };
-
-// Discrete: per controlled rod two ternary choices (lateral, rotation), each 0, 1, 2 for
-// -1, hold, +1 (paper 001's l_t, r_t). Continuous: per rod a lateral target in [-1, 1] of the
-// travel and a rotation target in [0, 1] of kRotationRange, reached by the rods' PID.
-struct Action {
-  std::vector<int> discrete;      // 2 per controlled rod
-  std::vector<float> continuous;  // 2 per controlled rod
-};
-// Continuous rotation targets span [-kRotationRange/2, +kRotationRange/2] rad.
-inline constexpr double kRotationRange_rad = 3.14159265358979323846;
 
 struct StepResult {
   double reward = 0;
@@ -46,6 +35,27 @@ class Task {
   virtual void observe(float* out) const = 0;
   virtual const sim2d::TableState& state() const = 0;
   virtual const sim2d::TableModel& model() const = 0;
+  virtual ActionSpace action_space() const = 0;
+  // The side the agent plays and what it observes: observe() writes the layout's frames (from
+  // control::view_of the state) then the task's extra inputs, so that foos-agent can build the
+  // same observation from DDS samples.
+  virtual int side() const = 0;
+  virtual ObservationLayout layout() const = 0;
+  // The roles of the own rods the agent commands, in action order.
+  virtual std::vector<control::Role> controlled_roles() const = 0;
+  // The task's extra inputs for the current episode (layout().extra values).
+  virtual std::vector<float> extra_inputs() const { return {}; }
+
+  // Curriculum (paper 001, 4.4): lessons 0 .. lessons()-1; set_lesson takes effect at the next
+  // reset(). Tasks without lessons have one.
+  virtual int lessons() const { return 1; }
+  virtual void set_lesson(int /*lesson*/) {}
+  virtual int lesson() const { return 0; }
+
+  // What an episode achieved beyond its return (tick-tacks, dribbles, pass outcome, ...), read
+  // when it ends, before the next reset(): names are fixed per task, values one per name.
+  virtual std::vector<std::string> metric_names() const { return {}; }
+  virtual std::vector<double> metrics() const { return {}; }
 };
 
 // Tick-tacking (paper 001, 4.2) on the midfield rod of `side`: the ball is placed anywhere along
@@ -66,8 +76,16 @@ class TickTackTask : public Task {
   TickTackTask(const sim2d::TableModel& model, const Config& config);
 
   std::string name() const override { return "tick_tack"; }
-  int observation_size() const override { return 3 * 4; }
+  int observation_size() const override { return history_.layout().size(); }
   int controlled_rods() const override { return 1; }
+  ActionSpace action_space() const override { return config_.action_space; }
+  int side() const override { return config_.side; }
+  ObservationLayout layout() const override { return history_.layout(); }
+  std::vector<control::Role> controlled_roles() const override {
+    return {control::Role::Midfield};
+  }
+  std::vector<std::string> metric_names() const override { return {"tick_tacks"}; }
+  std::vector<double> metrics() const override { return {static_cast<double>(tick_tacks_)}; }
   void reset(uint64_t seed) override;
   StepResult step(const Action& action) override;
   void observe(float* out) const override;
@@ -86,8 +104,6 @@ class TickTackTask : public Task {
   double contact_reward(int figure);
 
  private:
-  std::array<float, 4> positions() const;  // ball x, y; rod lateral, angle (side frame)
-
   sim2d::TableModel model_;
   Config config_;
   int rod_;
@@ -95,7 +111,7 @@ class TickTackTask : public Task {
   control::RodController controller_;
   sim2d::MotorCommands motors_;
   std::vector<sim2d::Event> events_;
-  std::array<std::array<float, 4>, 3> history_{};  // oldest first
+  PositionHistory history_;
   int last_figure_ = -1;
   int steps_ = 0;
   int tick_tacks_ = 0;

@@ -40,6 +40,7 @@ struct EpisodeEnd {
   double episode_return;
   int length;
   bool truncated;
+  std::vector<double> metrics;  // Task::metrics() at the end
 };
 
 class TaskBatch {
@@ -63,6 +64,8 @@ class TaskBatch {
   // The last observation of the episodes that ended in the last step (row i valid where
   // terminal or truncated), for bootstrapping the value of truncated ones.
   const std::vector<float>& final_obs() const { return final_obs_; }
+  // Every table's Task::set_lesson (takes effect at each table's next reset).
+  void set_lesson(int lesson);
 
  private:
   std::vector<std::unique_ptr<Task>> tasks_;
@@ -73,6 +76,7 @@ class TaskBatch {
   std::vector<double> returns_;
   std::vector<int> lengths_;
   std::vector<float> final_obs_;
+  std::vector<std::vector<double>> metrics_;
 };
 
 }  // namespace foos::learning

@@ -1,0 +1,69 @@
+// What every paper-001 task shows its agent and how its action becomes rod commands, shared by
+// the in-process tasks (learning/), `foos eval` and the `foos-agent` service, so that a policy
+// sees the same numbers on a simulated table, over DDS and on a real table.
+//
+// Observation (paper 001, 4.1): positions only, no velocities. One frame is the ball's x, y and,
+// for each observed rod, its lateral position and angle, all in the agent's SIDE frame
+// (control::PlayerView); the observation is the three last decision steps' frames, oldest
+// first, followed by the task's extra inputs (the dribble's requested pair, ...).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "foos/control/players.h"
+#include "foos/control/rod_command.h"
+
+namespace foos::learning {
+
+enum class ActionSpace { Discrete, Continuous };
+
+// Discrete: per controlled rod two ternary choices (lateral, rotation), each 0, 1, 2 for
+// -1, hold, +1 (paper 001's l_t, r_t). Continuous: per rod a lateral target in [-1, 1] of the
+// travel and a rotation target in [0, 1] of kRotationRange, reached by the rods' PID.
+struct Action {
+  std::vector<int> discrete;      // 2 per controlled rod
+  std::vector<float> continuous;  // 2 per controlled rod
+};
+// Continuous rotation targets span [-kRotationRange/2, +kRotationRange/2] rad.
+inline constexpr double kRotationRange_rad = 3.14159265358979323846;
+
+// One rod the agent sees: its own side's or the opponent's, by role.
+struct ObservedRod {
+  bool opponent = false;
+  control::Role role = control::Role::Midfield;
+  bool operator==(const ObservedRod&) const = default;
+};
+
+struct ObservationLayout {
+  std::vector<ObservedRod> rods;  // in observation order
+  int extra = 0;                  // task inputs after the history
+  static constexpr int kHistory = 3;
+  int frame_size() const { return 2 + 2 * static_cast<int>(rods.size()); }
+  int size() const { return kHistory * frame_size() + extra; }
+};
+
+// The last three frames; restart() fills all three with the same one (an episode's start).
+class PositionHistory {
+ public:
+  explicit PositionHistory(ObservationLayout layout);
+  const ObservationLayout& layout() const { return layout_; }
+  void restart(const control::PlayerView& view);
+  void push(const control::PlayerView& view);
+  // layout().size() floats: the frames then `extra` (layout().extra values; may be null when
+  // extra is 0).
+  void write(float* out, const float* extra) const;
+
+ private:
+  std::array<float, 2 + 2 * 8> frame_of(const control::PlayerView& view) const;
+  ObservationLayout layout_;
+  std::array<std::array<float, 2 + 2 * 8>, ObservationLayout::kHistory> frames_{};
+};
+
+// The side-frame command for the k-th controlled rod from an action for `rods` rods. Refuses
+// (std::invalid_argument naming the problem) an action of the wrong shape, a discrete value
+// outside 0..2 or a NaN continuous one; continuous values are clamped to their ranges.
+control::RodCommand rod_command_of(ActionSpace space, const Action& action, int k, int rods);
+
+}  // namespace foos::learning
