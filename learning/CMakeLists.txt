@@ -8,6 +8,7 @@ add_library(foos_learning STATIC
   src/checkpoint.cpp
   src/observation.cpp
   src/tick_tack.cpp
+  src/task_factory.cpp
   src/task_batch.cpp
   src/ppo.cpp
   ${FOOS_LEARNING_PROTO_SRCS}
