@@ -8,12 +8,35 @@ add_library(foos_learning STATIC
   src/checkpoint.cpp
   src/observation.cpp
   src/tick_tack.cpp
+  src/shaping.cpp
+  src/dribble.cpp
+  src/forward_pass.cpp
   src/task_factory.cpp
   src/task_batch.cpp
   src/ppo.cpp
+  src/curriculum.cpp
+  src/policy_runner.cpp
   ${FOOS_LEARNING_PROTO_SRCS}
 )
 target_include_directories(foos_learning PUBLIC include ${CMAKE_CURRENT_BINARY_DIR})
 target_include_directories(foos_learning SYSTEM PUBLIC ${Protobuf_INCLUDE_DIRS})
 target_link_libraries(foos_learning PUBLIC foos_config foos_sim2d foos_players Eigen3::Eigen
+                                           ${Protobuf_LIBRARIES})
+
+# Paper 000 (Star-Kick): lock by parameter search, slide-kick by imitation, on sim2d. No DDS.
+protobuf_generate_cpp(FOOS_STARKICK_PROTO_SRCS FOOS_STARKICK_PROTO_HDRS starkick.proto)
+add_library(foos_starkick STATIC
+  src/starkick/ball_model.cpp
+  src/starkick/lock.cpp
+  src/starkick/table_rig.cpp
+  src/starkick/lock_action.cpp
+  src/starkick/segments.cpp
+  src/starkick/slide_kick.cpp
+  src/starkick/experiment.cpp
+  src/starkick/files.cpp
+  ${FOOS_STARKICK_PROTO_SRCS}
+)
+target_include_directories(foos_starkick PUBLIC include ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(foos_starkick SYSTEM PUBLIC ${Protobuf_INCLUDE_DIRS})
+target_link_libraries(foos_starkick PUBLIC foos_learning foos_sim2d foos_control foos_vision
                                            ${Protobuf_LIBRARIES})

@@ -1,5 +1,9 @@
 # Paper 001, 5.2: dribbling (tick-tacks plus lateral passes to a requested figure pair),
-# discrete actions, 4 hidden layers of 256, 40 M decision steps. Lessons come with the curriculum.
+# discrete actions, 4 hidden layers of 256, 40 M decision steps, with the paper's three-lesson
+# curriculum (its lessons 1-3 are our 0-2). The paper gives no thresholds: ours are our choice,
+# in episode return (+1 per tick-tack on the target pair, +3 per requested dribble, 800 steps):
+# about two dribbles' and a dozen tick-tacks' worth before the target starts moving.
+# dribble_naive.yaml is the same run trained on the last lesson only.
 behaviors:
   dribble_discrete:
     trainer_type: ppo
@@ -29,3 +33,24 @@ foos:
   action_space: discrete
   num_envs: 64
   seed: 1
+environment_parameters:
+  lesson:
+    curriculum:
+      - name: fixed target
+        completion_criteria:
+          measure: reward
+          behavior: dribble_discrete
+          signal_smoothing: true
+          min_lesson_length: 200
+          threshold: 12.0        # our choice: a dribble (3) and ~9 tick-tacks per episode
+        value: 0
+      - name: target changed once
+        completion_criteria:
+          measure: reward
+          behavior: dribble_discrete
+          signal_smoothing: true
+          min_lesson_length: 200
+          threshold: 18.0        # our choice: both dribbles (6) and ~12 tick-tacks
+        value: 1
+      - name: target changed after every dribble
+        value: 2

@@ -1,5 +1,10 @@
 # Paper 001, 5.2: forward passing (passer, opponent, receiver), discrete actions, 6 hidden layers
-# of 256 (two controlled rods plus the opponent's), 60 M decision steps.
+# of 256 (two controlled rods plus the opponent's), 60 M decision steps, with the paper's
+# five-lesson curriculum (its lessons 1-5 are our 0-4): no opponent, opponent in the straight
+# pass's way, stationary opponent at random, oscillating opponent, all four opponents. The paper
+# gives no thresholds; ours are our choice and use the training progress (steps / max_steps),
+# which needs no knowledge of the pass's reward scale. forward_pass_naive.yaml is the same run
+# trained on the last lesson only.
 behaviors:
   forward_pass_discrete:
     trainer_type: ppo
@@ -29,3 +34,24 @@ foos:
   action_space: discrete
   num_envs: 64
   seed: 1
+environment_parameters:
+  lesson:
+    curriculum:
+      - name: no opponent
+        completion_criteria: {measure: progress, behavior: forward_pass_discrete,
+                              threshold: 0.1, min_lesson_length: 100}
+        value: 0
+      - name: opponent blocks the straight pass
+        completion_criteria: {measure: progress, behavior: forward_pass_discrete,
+                              threshold: 0.2, min_lesson_length: 100}
+        value: 1
+      - name: stationary opponent at random
+        completion_criteria: {measure: progress, behavior: forward_pass_discrete,
+                              threshold: 0.35, min_lesson_length: 100}
+        value: 2
+      - name: oscillating opponent
+        completion_criteria: {measure: progress, behavior: forward_pass_discrete,
+                              threshold: 0.5, min_lesson_length: 100}
+        value: 3
+      - name: all opponents
+        value: 4

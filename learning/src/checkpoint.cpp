@@ -358,6 +358,7 @@ void save_checkpoint(const std::string& path, const Checkpoint& c) {
   message.set_rng_state(c.rng_state);
   message.set_hyperparameters_yaml(c.hyperparameters_yaml);
   message.set_wall_time_s(c.wall_time_s);
+  message.set_lesson(c.lesson);
   save(path, kCheckpointMagic, message);
 }
 
@@ -396,6 +397,7 @@ Checkpoint load_checkpoint(const std::string& path) {
   c.rng_state = message.rng_state();
   c.hyperparameters_yaml = message.hyperparameters_yaml();
   c.wall_time_s = message.wall_time_s();
+  c.lesson = message.lesson();
   if (auto e = check_checkpoint(c); !e.empty()) fail(path, "inconsistent: " + e);
   return c;
 }

@@ -27,6 +27,12 @@ const std::vector<std::string>& task_names() {
   return names;
 }
 
+const std::vector<std::string>& opponent_names() {
+  static const std::vector<std::string> names = {"oscillating", "tracking", "biased_random",
+                                                 "deceptive", "all"};
+  return names;
+}
+
 namespace {
 
 // Step counts go past int's range (the paper trains for 6e7 steps; 1e10 must still read exactly),
@@ -58,6 +64,7 @@ Hyperparameters parse_hyperparameters(const Node& root) {
   Hyperparameters hp;
   const Node behaviors = root.child("behaviors");
   const Node foos = root.child("foos");
+  const Node parameters = root.child("environment_parameters");
   root.finish();
 
   const YAML::Node& raw = behaviors.raw();
@@ -120,7 +127,38 @@ Hyperparameters parse_hyperparameters(const Node& root) {
   hp.value_loss_coef = foos.number("value_loss_coef", hp.value_loss_coef);
   hp.results_dir = foos.string("results_dir", hp.results_dir);
   hp.log_csv = foos.string("log_csv", hp.log_csv);
+  hp.reward_shaping = foos.boolean("reward_shaping", hp.reward_shaping);
+  hp.opponent = foos.choice("opponent", hp.opponent, opponent_names());
+  hp.lesson = foos.integer("lesson", hp.lesson);
   foos.finish();
+
+  // ML-Agents' environment_parameters: our tasks take one, the lesson, as a curriculum.
+  const Node lesson = parameters.child("lesson");
+  parameters.finish();
+  const std::vector<Node> lessons = lesson.items("curriculum");
+  if (parameters.has("lesson") && lessons.empty())
+    lesson.fail("curriculum", "must list at least one lesson");
+  lesson.finish();
+  for (size_t i = 0; i < lessons.size(); ++i) {
+    const Node& l = lessons[i];
+    Lesson out;
+    out.name = l.string("name", "lesson " + std::to_string(i));
+    out.value = l.require_integer("value");
+    if (l.has("completion_criteria")) {
+      const Node c = l.child("completion_criteria");
+      out.measure = c.choice("measure", out.measure, {"reward", "progress"});
+      out.behavior = c.string("behavior", out.behavior);
+      out.threshold = c.number("threshold", out.threshold);
+      out.min_lesson_length = c.integer("min_lesson_length", out.min_lesson_length);
+      out.signal_smoothing = c.boolean("signal_smoothing", out.signal_smoothing);
+      out.require_reset = c.boolean("require_reset", out.require_reset);
+      c.finish();
+    } else if (i + 1 < lessons.size()) {
+      l.fail("completion_criteria", "needed by every lesson but the last");
+    }
+    l.finish();
+    hp.curriculum.push_back(out);
+  }
 
   validate(hp, root.file());
   return hp;
@@ -182,6 +220,26 @@ void validate(const Hyperparameters& hp, const std::string& where) {
         hp.value_loss_coef >= 0 && std::isfinite(hp.value_loss_coef), "must be >= 0");
   if (std::find(task_names().begin(), task_names().end(), hp.task) == task_names().end())
     fail("foos.task", "unknown task '" + hp.task + "'");
+  if (std::find(opponent_names().begin(), opponent_names().end(), hp.opponent) ==
+      opponent_names().end())
+    fail("foos.opponent", "unknown opponent '" + hp.opponent + "'");
+  check("foos.lesson", hp.lesson, hp.lesson >= 0, "must be >= 0");
+  for (size_t i = 0; i < hp.curriculum.size(); ++i) {
+    const Lesson& l = hp.curriculum[i];
+    const std::string at = "environment_parameters.lesson.curriculum[" + std::to_string(i) + "].";
+    const std::string cc = at + "completion_criteria.";
+    check(at + "value", l.value, l.value >= 0, "must be >= 0");
+    if (l.measure != "reward" && l.measure != "progress")
+      fail(cc + "measure", "must be reward or progress, got '" + l.measure + "'");
+    if (!l.behavior.empty() && l.behavior != hp.behavior_name)
+      fail(cc + "behavior",
+           "must be this file's behavior '" + hp.behavior_name + "', got '" + l.behavior + "'");
+    check(cc + "threshold", l.threshold, std::isfinite(l.threshold), "must be finite");
+    if (l.measure == "progress")
+      check(cc + "threshold", l.threshold, l.threshold >= 0 && l.threshold <= 1,
+            "must be in [0, 1] for measure progress");
+    check(cc + "min_lesson_length", l.min_lesson_length, l.min_lesson_length >= 0, "must be >= 0");
+  }
   if (hp.results_dir.empty()) fail("foos.results_dir", "must not be empty");
   if (hp.log_csv.empty() || hp.log_csv.find('/') != std::string::npos)
     fail("foos.log_csv", "must be a file name without folders, got '" + hp.log_csv + "'");
@@ -233,7 +291,32 @@ std::string to_yaml(const Hyperparameters& hp) {
   out << YAML::Key << "value_loss_coef" << YAML::Value << num(hp.value_loss_coef);
   out << YAML::Key << "results_dir" << YAML::Value << YAML::DoubleQuoted << hp.results_dir;
   out << YAML::Key << "log_csv" << YAML::Value << YAML::DoubleQuoted << hp.log_csv;
-  out << YAML::EndMap << YAML::EndMap;
+  out << YAML::Key << "reward_shaping" << YAML::Value << (hp.reward_shaping ? "true" : "false");
+  out << YAML::Key << "opponent" << YAML::Value << hp.opponent;
+  out << YAML::Key << "lesson" << YAML::Value << hp.lesson;
+  out << YAML::EndMap;
+  if (!hp.curriculum.empty()) {
+    out << YAML::Key << "environment_parameters" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "lesson" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "curriculum" << YAML::Value << YAML::BeginSeq;
+    for (const Lesson& l : hp.curriculum) {
+      out << YAML::BeginMap;
+      out << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << l.name;
+      out << YAML::Key << "completion_criteria" << YAML::Value << YAML::BeginMap;
+      out << YAML::Key << "measure" << YAML::Value << l.measure;
+      out << YAML::Key << "behavior" << YAML::Value << YAML::DoubleQuoted << l.behavior;
+      out << YAML::Key << "threshold" << YAML::Value << num(l.threshold);
+      out << YAML::Key << "min_lesson_length" << YAML::Value << l.min_lesson_length;
+      out << YAML::Key << "signal_smoothing" << YAML::Value
+          << (l.signal_smoothing ? "true" : "false");
+      out << YAML::Key << "require_reset" << YAML::Value << (l.require_reset ? "true" : "false");
+      out << YAML::EndMap;
+      out << YAML::Key << "value" << YAML::Value << l.value;
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
+  }
+  out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
 

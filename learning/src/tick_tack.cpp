@@ -7,28 +7,25 @@
 
 namespace foos::learning {
 
-namespace {
-
-control::ControllerConfig controller_config(const sim2d::TableModel& model, int rod) {
+control::ControllerConfig task_controller_config(const sim2d::TableModel& model, int rod) {
   control::ControllerConfig c;
   c.limits.travel_m = model.rods[rod].travel_m;
   return c;
 }
 
-sim2d::AxisCommand to_motor(const control::AxisOutput& a) {
+sim2d::AxisCommand to_motor_command(const control::AxisOutput& a) {
   return a.hold ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u);
 }
-
-}  // namespace
 
 TickTackTask::TickTackTask(const sim2d::TableModel& model, const Config& config)
     : model_(model),
       config_(config),
       rod_(sim2d::rod_of(config.side, sim2d::Role::Midfield)),
       state_(sim2d::initial_state(model_)),
-      controller_(controller_config(model_, rod_)),
+      controller_(task_controller_config(model_, rod_)),
       motors_(sim2d::hold_all()),
-      history_(ObservationLayout{{ObservedRod{false, control::Role::Midfield}}, 0}) {
+      history_(ObservationLayout{{ObservedRod{false, control::Role::Midfield}}, 0}),
+      movement_(config.action_space, 1) {
   if (config.side != 0 && config.side != 1)
     throw std::invalid_argument("TickTackTask: side must be 0 (home) or 1 (away)");
   if (config.max_steps < 1 || config.decision_steps < 1)
@@ -46,7 +43,7 @@ void TickTackTask::reset(uint64_t seed) {
   const double side_x = (u(rng_) > 0 ? 1.0 : -1.0) * (model_.ball_radius_m + 0.012);
   const double y = u(rng_) * (model_.half_width_m - model_.ball_radius_m - 0.01);
   sim2d::place_ball(state_, rod.x_m + side_x, y);
-  controller_ = control::RodController(controller_config(model_, rod_));
+  controller_ = control::RodController(task_controller_config(model_, rod_));
   motors_ = sim2d::hold_all();
   last_figure_ = -1;
   steps_ = 0;
@@ -55,10 +52,15 @@ void TickTackTask::reset(uint64_t seed) {
 }
 
 void TickTackTask::restart_history() {
-  history_.restart(control::view_of(model_, state_, config_.side));
+  const control::PlayerView view = control::view_of(model_, state_, config_.side);
+  history_.restart(view);
+  const control::RodView& r = view.own[static_cast<int>(control::Role::Midfield)];
+  movement_.reset({r.lateral_m / model_.rods[rod_].travel_m}, {r.angle_rad});
 }
 
-void TickTackTask::observe(float* out) const { history_.write(out, nullptr); }
+void TickTackTask::observe(float* out) const {
+  history_.write(out, nullptr);
+}
 
 double TickTackTask::contact_reward(int figure) {
   const bool alternating = last_figure_ >= 0 && std::abs(figure - last_figure_) == 1;
@@ -73,11 +75,12 @@ StepResult TickTackTask::step(const Action& action) {
   controller_.set_command(control::command_to_table_frame(config_.side, side_command),
                           state_.time_s);
   StepResult result;
+  if (config_.reward_shaping) result.reward += movement_(action);
   for (int i = 0; i < config_.decision_steps; ++i) {
     const sim2d::RodState& r = state_.rods[rod_];
     const control::RodOutput out =
         controller_.update({state_.time_s, r.lateral.position, r.rotary.position});
-    motors_[rod_] = {to_motor(out.lateral), to_motor(out.rotary)};
+    motors_[rod_] = {to_motor_command(out.lateral), to_motor_command(out.rotary)};
     events_.clear();
     sim2d::step(model_, state_, motors_, &events_);
     for (const sim2d::Event& e : events_)

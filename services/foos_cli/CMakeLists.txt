@@ -11,8 +11,13 @@ add_executable(foos
   vision_calibrate_command.cpp
   vision_track_command.cpp
   train_command.cpp
+  eval_command.cpp
+  plot.cpp
+  plot_command.cpp
 )
 target_link_libraries(foos PRIVATE foos_scenario foos_launcher CLI11::CLI11)
 target_compile_definitions(foos PRIVATE FOOS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(foos PRIVATE foos_recording foos_service foos_vision foos_learning)
 set_target_properties(foos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_sources(foos PRIVATE starkick_command.cpp)
+target_link_libraries(foos PRIVATE foos_starkick)

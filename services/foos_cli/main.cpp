@@ -5,9 +5,12 @@
 #include <vector>
 
 #include "command.h"
+#include "eval_command.h"
+#include "plot_command.h"
 #include "render_command.h"
 #include "replay_command.h"
 #include "scenario_command.h"
+#include "starkick_command.h"
 #include "train_command.h"
 #include "up_command.h"
 #include "vision_calibrate_command.h"
@@ -28,6 +31,9 @@ int main(int argc, char** argv) {
       add_replay_command(foos),
       add_render_command(foos),
       add_train_command(foos),
+      add_starkick_command(foos),
+      add_eval_command(foos),
+      add_plot_command(foos),
       add_vision_calibrate_command(*vision),
       add_vision_track_command(*vision),
   };

@@ -67,9 +67,14 @@ class Opponent {
                             (o_.ball == "vision" ? "vision's ball estimate" : "true ball"));
     // Announces every 2 s for late controls; a state left waiting for its ball estimate is
     // decided on the latest one after ball_wait_s.
+    // Also at once when a sim_control reader matches: a registration written before the
+    // control's reader matched is lost (volatile topic).
     auto last_announce = std::chrono::steady_clock::now();
+    int announced_to = control_writer_.matched();
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
-      if (std::chrono::steady_clock::now() - last_announce > std::chrono::seconds(2)) {
+      if (std::chrono::steady_clock::now() - last_announce > std::chrono::seconds(2) ||
+          control_writer_.matched() != announced_to) {
+        announced_to = control_writer_.matched();
         announce();
         last_announce = std::chrono::steady_clock::now();
       }

@@ -3,8 +3,12 @@ add_executable(test_learning
   test_hyperparameters.cpp
   test_checkpoint.cpp
   test_tick_tack.cpp
+  test_dribble.cpp
+  test_forward_pass.cpp
   test_task_batch.cpp
   test_ppo.cpp
+  test_curriculum.cpp
+  test_policy_runner.cpp
 )
 target_link_libraries(test_learning PRIVATE foos_learning GTest::gtest_main)
 gtest_discover_tests(test_learning DISCOVERY_TIMEOUT 30)

@@ -203,6 +203,25 @@ TEST_F(CheckpointFile, RoundTripKeepsAdamCountersRngAndHyperparameters) {
   EXPECT_EQ(hp.action_space, ActionSpace::Continuous);
 }
 
+TEST_F(CheckpointFile, CurriculumLessonRoundTripsAndOldFilesReadTheFirstLesson) {
+  Checkpoint c = make_checkpoint();
+  c.lesson = 3;
+  const std::string path = (dir_ / "lesson.ckpt").string();
+  save_checkpoint(path, c);
+  EXPECT_EQ(load_checkpoint(path).lesson, 3u);
+  // A file written before the field existed has no lesson field on disk, exactly like one of
+  // lesson 0 (proto3 writes no default values): it reads back as the first lesson.
+  c.lesson = 0;
+  save_checkpoint(path, c);
+  const auto with_zero = fs::file_size(path);
+  c.lesson = 3;
+  save_checkpoint(path, c);
+  EXPECT_EQ(fs::file_size(path), with_zero + 2) << "tag and value of field 11 only";
+  c.lesson = 0;
+  save_checkpoint(path, c);
+  EXPECT_EQ(load_checkpoint(path).lesson, 0u);
+}
+
 TEST_F(CheckpointFile, LoadPolicyReadsThePolicyOfACheckpoint) {
   const Checkpoint c = make_checkpoint();
   const std::string path = (dir_ / "run.ckpt").string();

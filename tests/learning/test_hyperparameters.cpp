@@ -290,6 +290,126 @@ TEST(Hyperparameters, FileMustHoldExactlyOneBehavior) {
       << two;
 }
 
+TEST(Hyperparameters, ReadsTheCurriculumInMlAgentsFormat) {
+  const Hyperparameters hp = parse_hyperparameters(R"(
+behaviors:
+  dribble:
+    max_steps: 1000
+environment_parameters:
+  lesson:
+    curriculum:
+      - name: fixed target
+        completion_criteria:
+          measure: reward
+          behavior: dribble
+          signal_smoothing: true
+          min_lesson_length: 200
+          threshold: 4.5
+        value: 0
+      - name: second
+        completion_criteria: {measure: progress, behavior: dribble, threshold: 0.6,
+                              min_lesson_length: 0, signal_smoothing: false,
+                              require_reset: true}
+        value: 1
+      - name: last
+        value: 2
+foos: {task: dribble, reward_shaping: true, opponent: tracking, lesson: 1}
+)",
+                                                   "test.yaml");
+  ASSERT_EQ(hp.curriculum.size(), 3u);
+  EXPECT_EQ(hp.curriculum[0].name, "fixed target");
+  EXPECT_EQ(hp.curriculum[0].value, 0);
+  EXPECT_EQ(hp.curriculum[0].measure, "reward");
+  EXPECT_EQ(hp.curriculum[0].behavior, "dribble");
+  EXPECT_EQ(hp.curriculum[0].threshold, 4.5);
+  EXPECT_EQ(hp.curriculum[0].min_lesson_length, 200);
+  EXPECT_TRUE(hp.curriculum[0].signal_smoothing);
+  EXPECT_FALSE(hp.curriculum[0].require_reset);
+  EXPECT_EQ(hp.curriculum[1].measure, "progress");
+  EXPECT_EQ(hp.curriculum[1].threshold, 0.6);
+  EXPECT_EQ(hp.curriculum[1].min_lesson_length, 0);
+  EXPECT_FALSE(hp.curriculum[1].signal_smoothing);
+  EXPECT_TRUE(hp.curriculum[1].require_reset);
+  EXPECT_EQ(hp.curriculum[2].name, "last");
+  EXPECT_EQ(hp.curriculum[2].value, 2);
+  EXPECT_TRUE(hp.reward_shaping);
+  EXPECT_EQ(hp.opponent, "tracking");
+  EXPECT_EQ(hp.lesson, 1);
+  EXPECT_EQ(parse_hyperparameters(to_yaml(hp), "round_trip.yaml"), hp);
+}
+
+TEST(Hyperparameters, CurriculumAndNewFoosKeysAreRefusedWithKeyPaths) {
+  const std::string head =
+      "behaviors:\n  tt:\nenvironment_parameters:\n  lesson:\n    curriculum:\n";
+  struct Case {
+    std::string yaml;
+    std::string expected;
+  };
+  const Case cases[] = {
+      {head + "      - {value: 0, completion_criteria: {threshold: 1}}\n"
+              "      - {value: 1, completion_criteria: {threshold: .nan}}\n",
+       "environment_parameters.lesson.curriculum[1].completion_criteria.threshold: must be a "
+       "finite number"},
+      {head + "      - {value: 0, completion_criteria: {measure: score}}\n",
+       "environment_parameters.lesson.curriculum[0].completion_criteria.measure: must be one of "
+       "reward, progress; got 'score'"},
+      {head + "      - {value: 0, completion_criteria: {behavior: other}}\n",
+       "environment_parameters.lesson.curriculum[0].completion_criteria.behavior: must be this "
+       "file's behavior 'tt', got 'other'"},
+      {head + "      - {value: 0, completion_criteria: {measure: progress, threshold: 2}}\n",
+       "environment_parameters.lesson.curriculum[0].completion_criteria.threshold: must be in "
+       "[0, 1] for measure progress, got 2"},
+      {head + "      - {value: 0, completion_criteria: {min_lesson_length: -1}}\n",
+       "environment_parameters.lesson.curriculum[0].completion_criteria.min_lesson_length: must "
+       "be >= 0, got -1"},
+      {head + "      - {value: 0, completion_criteria: {treshold: 1}}\n",
+       "environment_parameters.lesson.curriculum[0].completion_criteria.treshold: unknown key "
+       "(did you mean 'threshold'?)"},
+      {head + "      - {value: -1}\n",
+       "environment_parameters.lesson.curriculum[0].value: must be >= 0, got -1"},
+      {head + "      - {name: a}\n", "environment_parameters.lesson.curriculum[0].value"},
+      {head + "      - {value: 0}\n      - {value: 1}\n",
+       "environment_parameters.lesson.curriculum[0].completion_criteria: needed by every lesson "
+       "but the last"},
+      {"behaviors:\n  tt:\nenvironment_parameters:\n  lessons:\n    curriculum: []\n",
+       "environment_parameters.lessons: unknown key (did you mean 'lesson'?)"},
+      {"behaviors:\n  tt:\nfoos: {opponent: clever}\n",
+       "foos.opponent: must be one of oscillating, tracking, biased_random, deceptive, all; got "
+       "'clever'"},
+      {"behaviors:\n  tt:\nfoos: {lesson: -2}\n", "foos.lesson: must be >= 0, got -2"},
+      {"behaviors:\n  tt:\nfoos: {reward_shaping: 3}\n",
+       "foos.reward_shaping: must be true or false"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = refusal(c.yaml);
+    EXPECT_NE(e.find("test.yaml: " + c.expected), std::string::npos) << "yaml:\n"
+                                                                     << c.yaml << "message: " << e;
+  }
+}
+
+TEST(Hyperparameters, CurriculumConfigsHaveTheirLessons) {
+  const auto dir = configs_dir();
+  const Hyperparameters dribble = load_hyperparameters((dir / "dribble_discrete.yaml").string());
+  ASSERT_EQ(dribble.curriculum.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(dribble.curriculum[i].value, i);
+  EXPECT_EQ(dribble.curriculum[0].name, "fixed target");
+  const Hyperparameters pass = load_hyperparameters((dir / "forward_pass_discrete.yaml").string());
+  ASSERT_EQ(pass.curriculum.size(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(pass.curriculum[i].value, i);
+  const Hyperparameters dribble_naive = load_hyperparameters((dir / "dribble_naive.yaml").string());
+  EXPECT_TRUE(dribble_naive.curriculum.empty());
+  EXPECT_EQ(dribble_naive.lesson, 2);
+  const Hyperparameters pass_naive =
+      load_hyperparameters((dir / "forward_pass_naive.yaml").string());
+  EXPECT_TRUE(pass_naive.curriculum.empty());
+  EXPECT_EQ(pass_naive.lesson, 4);
+  // The naive runs differ from the curriculum runs only by the lessons.
+  Hyperparameters a = dribble, b = dribble_naive;
+  a.curriculum.clear(), a.lesson = 0, a.behavior_name = "";
+  b.lesson = 0, b.behavior_name = "";
+  EXPECT_EQ(a, b);
+}
+
 TEST(Hyperparameters, MissingFileAndSyntaxErrorNameTheFile) {
   try {
     load_hyperparameters("/nonexistent/train.yaml");

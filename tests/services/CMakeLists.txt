@@ -18,3 +18,10 @@ target_compile_definitions(test_vision_service PRIVATE FOOS_BIN_DIR="${CMAKE_BIN
                                                        FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                        FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml")
 gtest_discover_tests(test_vision_service DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS services)
+
+add_executable(test_agent test_agent.cpp)
+target_link_libraries(test_agent PRIVATE foos_service foos_learning foos_recording GTest::gtest_main)
+target_compile_definitions(test_agent PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                                              FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml")
+gtest_discover_tests(test_agent DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 180 LABELS services)

@@ -76,6 +76,9 @@ struct Checkpoint {
   std::string rng_state;             // the generators as their operator<< writes them
   std::string hyperparameters_yaml;  // to_yaml() of the run's Hyperparameters
   double wall_time_s = 0;            // training time spent so far
+  // The curriculum's position (index into Hyperparameters::curriculum) when it was written; 0
+  // without a curriculum. Files written before the field existed read 0.
+  uint32_t lesson = 0;
 
   bool operator==(const Checkpoint&) const = default;
 };

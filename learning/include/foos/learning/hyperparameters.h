@@ -21,17 +21,23 @@ std::string to_string(ActionSpace a);
 
 // The tasks a training file may name (foos.task), as Task::name() spells them.
 const std::vector<std::string>& task_names();
+// The forward pass's opponent policies a training file may name (foos.opponent), "all" last.
+const std::vector<std::string>& opponent_names();
 
 // One lesson of a curriculum, as ML-Agents' environment_parameters.<p>.curriculum lists them:
 // the task plays lesson `value` until the completion criteria hold, then the next one; the last
-// lesson's criteria are unused.
+// lesson's criteria are unused (ML-Agents lets the last lesson leave them out).
 struct Lesson {
   std::string name;
-  int value = 0;                    // Task::set_lesson's argument
-  std::string measure = "reward";   // "reward": mean return of the last min_lesson_length
-                                    // episodes; "progress": steps / max_steps
-  double threshold = 0;             // move on when the measure reaches it
-  int min_lesson_length = 100;      // episodes played in the lesson before moving on
+  int value = 0;                   // Task::set_lesson's argument
+  std::string measure = "reward";  // "reward": mean return of the last min_lesson_length
+                                   // episodes; "progress": steps / max_steps
+  double threshold = 0;            // move on when the measure exceeds it (ML-Agents: >)
+  int min_lesson_length = 100;     // episodes played in the lesson before moving on
+                                   // (ML-Agents' default is 0; ours asks for a real mean)
+  std::string behavior;            // completion_criteria.behavior: "" or the file's behavior
+  bool signal_smoothing = true;    // reward measure = 0.25 previous + 0.75 mean (ML-Agents)
+  bool require_reset = false;      // reset every table at once when the lesson changes
   bool operator==(const Lesson&) const = default;
 };
 

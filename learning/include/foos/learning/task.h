@@ -12,6 +12,7 @@
 
 #include "foos/control/rod_controller.h"
 #include "foos/learning/observation.h"
+#include "foos/learning/shaping.h"
 #include "foos/sim2d/step.h"
 #include "foos/sim2d/table_model.h"
 
@@ -58,6 +59,11 @@ class Task {
   virtual std::vector<double> metrics() const { return {}; }
 };
 
+// Shared by the tasks: the controller of one rod of `model` (its travel), and a controller
+// output as the motor command the simulator takes.
+control::ControllerConfig task_controller_config(const sim2d::TableModel& model, int rod);
+sim2d::AxisCommand to_motor_command(const control::AxisOutput& output);
+
 // Tick-tacking (paper 001, 4.2) on the midfield rod of `side`: the ball is placed anywhere along
 // the rod within reach of a figure, the rod at a random position and angle; +1 per contact with
 // a figure adjacent to the one that touched the ball last; at most 500 decision steps; the
@@ -72,6 +78,7 @@ class TickTackTask : public Task {
     // The ball is within reach while |ball x - rod x| stays below this (metres): a little
     // more than a figure can touch (TableModel::reach_x_m).
     double reach_margin_m = 0.01;
+    bool reward_shaping = false;  // the movement penalty (shaping.h)
   };
   TickTackTask(const sim2d::TableModel& model, const Config& config);
 
@@ -81,9 +88,7 @@ class TickTackTask : public Task {
   ActionSpace action_space() const override { return config_.action_space; }
   int side() const override { return config_.side; }
   ObservationLayout layout() const override { return history_.layout(); }
-  std::vector<control::Role> controlled_roles() const override {
-    return {control::Role::Midfield};
-  }
+  std::vector<control::Role> controlled_roles() const override { return {control::Role::Midfield}; }
   std::vector<std::string> metric_names() const override { return {"tick_tacks"}; }
   std::vector<double> metrics() const override { return {static_cast<double>(tick_tacks_)}; }
   void reset(uint64_t seed) override;
@@ -112,6 +117,7 @@ class TickTackTask : public Task {
   sim2d::MotorCommands motors_;
   std::vector<sim2d::Event> events_;
   PositionHistory history_;
+  MovementPenalty movement_;
   int last_figure_ = -1;
   int steps_ = 0;
   int tick_tacks_ = 0;

@@ -1,0 +1,408 @@
+#include "foos/learning/forward_pass.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "foos/control/players.h"
+#include "foos/sim2d/frames.h"
+
+namespace foos::learning {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+using State = ForwardPassTask::State;
+using Signal = ForwardPassTask::Signal;
+
+constexpr Signal kSignals[] = {Signal::OpponentTouch, Signal::OutOfPlay,    Signal::BallBehind,
+                               Signal::AtReceiver,    Signal::LeftReceiver, Signal::Held,
+                               Signal::BallAhead,     Signal::BallDead,     Signal::StepLimit};
+
+// Reward sizes: the paper gives none for its Fig. 5; the pass, the ball reaching the receiver
+// and the catch pay in increasing amounts (together +5), every failure -1, the timeout 0.
+constexpr double kPassReward = 1.0, kReceiveReward = 1.0, kCatchReward = 3.0, kFailReward = -1.0;
+
+}  // namespace
+
+const std::vector<ForwardPassTask::Transition>& ForwardPassTask::transitions() {
+  static const std::vector<Transition> table = {
+      {State::Start, Signal::OpponentTouch, State::Blocked, kFailReward},
+      {State::Start, Signal::OutOfPlay, State::Lost, kFailReward},
+      {State::Start, Signal::BallBehind, State::Lost, kFailReward},
+      {State::Start, Signal::BallAhead, State::Passed, kPassReward},
+      {State::Start, Signal::StepLimit, State::Timeout, 0.0},
+      {State::Passed, Signal::OpponentTouch, State::Blocked, kFailReward},
+      {State::Passed, Signal::OutOfPlay, State::Lost, kFailReward},
+      {State::Passed, Signal::BallBehind, State::Lost, kFailReward},
+      {State::Passed, Signal::AtReceiver, State::Received, kReceiveReward},
+      {State::Passed, Signal::BallDead, State::Lost, kFailReward},
+      {State::Passed, Signal::StepLimit, State::Timeout, 0.0},
+      {State::Received, Signal::OutOfPlay, State::MissedCatch, kFailReward},
+      {State::Received, Signal::LeftReceiver, State::MissedCatch, kFailReward},
+      {State::Received, Signal::Held, State::Caught, kCatchReward},
+      {State::Received, Signal::StepLimit, State::Timeout, 0.0},
+  };
+  return table;
+}
+
+const char* ForwardPassTask::to_string(State s) {
+  switch (s) {
+    case State::Start:
+      return "start";
+    case State::Passed:
+      return "passed";
+    case State::Received:
+      return "received";
+    case State::Caught:
+      return "caught";
+    case State::Blocked:
+      return "blocked";
+    case State::MissedCatch:
+      return "missed_catch";
+    case State::Lost:
+      return "lost";
+    case State::Timeout:
+      return "timeout";
+  }
+  return "?";
+}
+
+const char* ForwardPassTask::to_string(Signal s) {
+  switch (s) {
+    case Signal::OpponentTouch:
+      return "opponent touches the ball";
+    case Signal::OutOfPlay:
+      return "ball out of play";
+    case Signal::BallBehind:
+      return "ball behind the passer";
+    case Signal::AtReceiver:
+      return "ball at the receiver";
+    case Signal::LeftReceiver:
+      return "ball left the receiver";
+    case Signal::Held:
+      return "held for the catch time";
+    case Signal::BallAhead:
+      return "ball ahead of the passer";
+    case Signal::BallDead:
+      return "ball dead between the rods";
+    case Signal::StepLimit:
+      return "step limit";
+  }
+  return "?";
+}
+
+bool ForwardPassTask::terminal(State s) {
+  return s != State::Start && s != State::Passed && s != State::Received;
+}
+
+std::string ForwardPassTask::diagram() {
+  std::ostringstream o;
+  o << "digraph forward_pass {\n  rankdir=LR;\n  node [shape=box, style=rounded];\n";
+  for (State s : {State::Start, State::Passed, State::Received, State::Caught, State::Blocked,
+                  State::MissedCatch, State::Lost, State::Timeout}) {
+    o << "  " << to_string(s);
+    if (s == State::Start)
+      o << " [style=\"rounded,dotted\"]";
+    else if (terminal(s))
+      o << " [style=\"rounded,dashed\"]";
+    o << ";\n";
+  }
+  for (const Transition& t : transitions()) {
+    std::ostringstream reward;
+    reward << (t.reward > 0 ? "+" : "") << t.reward;
+    o << "  " << to_string(t.from) << " -> " << to_string(t.to) << " [label=\""
+      << to_string(t.signal) << " (" << reward.str() << ")\"];\n";
+  }
+  o << "}\n";
+  return o.str();
+}
+
+ForwardPassTask::ForwardPassTask(const sim2d::TableModel& model, const Config& config)
+    : model_(model),
+      config_(config),
+      passer_(sim2d::rod_of(config.side, sim2d::Role::Midfield)),
+      receiver_(sim2d::rod_of(config.side, sim2d::Role::Attack)),
+      opponent_(sim2d::rod_of(1 - config.side, sim2d::Role::Midfield)),
+      lesson_(config.lesson),
+      active_lesson_(config.lesson),
+      state_(sim2d::initial_state(model_)),
+      opponent_geometry_(control::player_geometry(model_, 1 - config.side)),
+      passer_controller_(task_controller_config(model_, passer_)),
+      receiver_controller_(task_controller_config(model_, receiver_)),
+      opponent_controller_(task_controller_config(model_, opponent_)),
+      motors_(sim2d::hold_all()),
+      history_(ObservationLayout{
+          {ObservedRod{false, control::Role::Midfield}, ObservedRod{false, control::Role::Attack},
+           ObservedRod{true, control::Role::Midfield}},
+          0}),
+      movement_(config.action_space, 2) {
+  if (config.side != 0 && config.side != 1)
+    throw std::invalid_argument("ForwardPassTask: side must be 0 (home) or 1 (away)");
+  if (config.max_steps < 1 || config.decision_steps < 1)
+    throw std::invalid_argument("ForwardPassTask: max_steps and decision_steps must be >= 1");
+  if (!(config.catch_hold_s > 0) || !(config.dead_time_s > 0) || config.dead_speed_mps < 0)
+    throw std::invalid_argument(
+        "ForwardPassTask: catch_hold_s and dead_time_s must be > 0, dead_speed_mps >= 0");
+  if (config.opponent == "all")
+    lesson4_ = {control::PaperPolicy::Oscillating, control::PaperPolicy::Tracking,
+                control::PaperPolicy::BiasedRandom, control::PaperPolicy::Deceptive};
+  else
+    lesson4_ = {control::parse_paper_policy(config.opponent)};  // throws for an unknown name
+  set_lesson(config.lesson);
+  active_lesson_ = lesson_;
+}
+
+void ForwardPassTask::set_lesson(int lesson) {
+  if (lesson < 0 || lesson >= kLessons)
+    throw std::invalid_argument("ForwardPassTask: lesson must be in 0.." +
+                                std::to_string(kLessons - 1) + ", got " + std::to_string(lesson));
+  lesson_ = lesson;
+}
+
+std::vector<std::string> ForwardPassTask::metric_names() const {
+  return {"success",
+          "blocked",
+          "missed_catch",
+          "lost",
+          "timeout",
+          "passes",
+          "opponent",
+          "ball_speed_after_catch_mps",
+          "passer_lateral_speed_mps",
+          "passer_angular_speed_radps",
+          "receiver_lateral_speed_mps",
+          "receiver_angular_speed_radps"};
+}
+
+std::vector<double> ForwardPassTask::metrics() const {
+  double opponent = -1;  // none or fixed; else control::PaperPolicy's order
+  for (int p = 0; p < 4; ++p)
+    if (opponent_name_ == control::to_string(static_cast<control::PaperPolicy>(p))) opponent = p;
+  const double n = std::max(physics_steps_, 1);
+  return {double(fsm_ == State::Caught),
+          double(fsm_ == State::Blocked),
+          double(fsm_ == State::MissedCatch),
+          double(fsm_ == State::Lost),
+          double(fsm_ == State::Timeout),
+          double(passes_),
+          opponent,
+          after_catch_steps_ > 0 ? ball_after_catch_sum_ / after_catch_steps_ : 0.0,
+          passer_lateral_sum_ / n,
+          passer_angular_sum_ / n,
+          receiver_lateral_sum_ / n,
+          receiver_angular_sum_ / n};
+}
+
+void ForwardPassTask::place_opponent(double lateral_fraction, double angle_rad) {
+  const int opp_side = 1 - config_.side;
+  const double travel = model_.rods[opponent_].travel_m;
+  sim2d::place_rod(model_, state_, opponent_,
+                   sim2d::rod_value_to_table_frame(opp_side, lateral_fraction * travel),
+                   sim2d::rod_value_to_table_frame(opp_side, angle_rad));
+  opponent_controller_ = control::RodController(task_controller_config(model_, opponent_));
+}
+
+void ForwardPassTask::set_fixed_opponent(double lateral_fraction, double angle_rad) {
+  policy_ = std::make_unique<control::FixedPolicy>(lateral_fraction, angle_rad);
+  opponent_name_ = "fixed";
+  place_opponent(lateral_fraction, angle_rad);
+}
+
+void ForwardPassTask::reset(uint64_t seed) {
+  rng_.seed(seed);
+  active_lesson_ = lesson_;
+  state_ = sim2d::initial_state(model_);
+  const double sign = sim2d::side_sign(config_.side);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // Every rod that takes no part is raised horizontal, out of the ball's way.
+  for (int r = 0; r < sim2d::kRods; ++r)
+    if (r != passer_ && r != receiver_ && r != opponent_)
+      sim2d::place_rod(model_, state_, r, 0.0, kPi / 2);
+  // The passer pinned to its right (side-frame -y) bumper, hanging; the ball at rest in front
+  // of its rightmost figure.
+  const sim2d::RodModel& passer = model_.rods[passer_];
+  sim2d::place_rod(model_, state_, passer_, sign * -passer.travel_m, 0.0);
+  const int rightmost = config_.side == 0 ? 0 : passer.figure_count - 1;
+  const double ball_y = state_.rods[passer_].lateral.position +
+                        model_.figures[passer.first_figure + rightmost].y_on_rod_m;
+  sim2d::place_ball(state_, passer.x_m + sign * (model_.ball_radius_m + 0.012), ball_y);
+  // The receiver anywhere, at any angle between hanging and lifted.
+  const sim2d::RodModel& receiver = model_.rods[receiver_];
+  const double receiver_lateral = u(rng_) * receiver.travel_m, receiver_angle = u(rng_) * 0.8;
+  sim2d::place_rod(model_, state_, receiver_, sign * receiver_lateral, sign * receiver_angle);
+  // The opponent as the lesson has it, at its policy's start.
+  switch (active_lesson_) {
+    case 0:
+      set_fixed_opponent(0.0, kPi / 2);
+      opponent_name_ = "none";
+      break;
+    case 1: {
+      // A figure right in the straight pass's lane (the ball's y in the opponent's frame).
+      const control::RodGeometry& g =
+          opponent_geometry_.own[static_cast<int>(sim2d::Role::Midfield)];
+      const double lateral_m = control::lateral_to_cover(g, -sign * ball_y, 0.0);
+      set_fixed_opponent(lateral_m / g.travel_m, 0.0);
+      break;
+    }
+    case 2: {
+      // "a random rotation in [0, 0.15] u [0.85, 1]", read as fractions of a full turn from
+      // hanging: within +-0.3 pi (54 deg), where a figure blocks or presses the ball.
+      const double lateral = u(rng_);
+      set_fixed_opponent(lateral, 0.3 * kPi * u(rng_));
+      break;
+    }
+    default: {
+      const control::PaperPolicy p =
+          active_lesson_ == 3
+              ? control::PaperPolicy::Oscillating
+              : lesson4_[std::uniform_int_distribution<size_t>(0, lesson4_.size() - 1)(rng_)];
+      policy_ = control::make_paper_policy(p, opponent_geometry_, sim2d::Role::Midfield);
+      policy_->reset(rng_());
+      opponent_name_ = control::to_string(p);
+      place_opponent(policy_->start_lateral(), 0.0);
+    }
+  }
+  passer_controller_ = control::RodController(task_controller_config(model_, passer_));
+  receiver_controller_ = control::RodController(task_controller_config(model_, receiver_));
+  motors_ = sim2d::hold_all();
+  fsm_ = State::Start;
+  received_at_s_ = 0;
+  slow_since_s_ = -1;
+  steps_ = passes_ = 0;
+  passer_lateral_sum_ = passer_angular_sum_ = receiver_lateral_sum_ = receiver_angular_sum_ = 0;
+  physics_steps_ = after_catch_steps_ = 0;
+  ball_after_catch_sum_ = 0;
+  restart_history();
+}
+
+void ForwardPassTask::restart_history() {
+  const control::PlayerView view = control::view_of(model_, state_, config_.side);
+  history_.restart(view);
+  const control::RodView& p = view.own[static_cast<int>(control::Role::Midfield)];
+  const control::RodView& r = view.own[static_cast<int>(control::Role::Attack)];
+  movement_.reset(
+      {p.lateral_m / model_.rods[passer_].travel_m, r.lateral_m / model_.rods[receiver_].travel_m},
+      {p.angle_rad, r.angle_rad});
+}
+
+void ForwardPassTask::set_pass_state(State s) {
+  fsm_ = s;
+  if (s == State::Received) received_at_s_ = state_.time_s;
+}
+
+bool ForwardPassTask::fire(Signal signal, double& reward) {
+  for (const Transition& t : transitions()) {
+    if (t.from != fsm_ || t.signal != signal) continue;
+    fsm_ = t.to;
+    reward += t.reward;
+    if (t.to == State::Passed) ++passes_;
+    if (t.to == State::Received) received_at_s_ = state_.time_s;
+    return true;
+  }
+  return false;
+}
+
+StepResult ForwardPassTask::step(const Action& action) {
+  const control::RodCommand passer_command = rod_command_of(config_.action_space, action, 0, 2);
+  const control::RodCommand receiver_command = rod_command_of(config_.action_space, action, 1, 2);
+  StepResult result;
+  if (terminal(fsm_)) {  // stepped past its end: nothing more happens
+    result.terminal = fsm_ != State::Timeout;
+    result.truncated = fsm_ == State::Timeout;
+    return result;
+  }
+  if (config_.reward_shaping) result.reward += movement_(action);
+  const int opp_side = 1 - config_.side;
+  passer_controller_.set_command(control::command_to_table_frame(config_.side, passer_command),
+                                 state_.time_s);
+  receiver_controller_.set_command(control::command_to_table_frame(config_.side, receiver_command),
+                                   state_.time_s);
+  // The opponent decides on the same 50 Hz beat and view as foos-opponent does.
+  opponent_controller_.set_command(
+      control::command_to_table_frame(opp_side,
+                                      policy_->decide(control::view_of(model_, state_, opp_side))),
+      state_.time_s);
+
+  const double passer_x = side_x(model_.rods[passer_].x_m);
+  const double receiver_x = side_x(model_.rods[receiver_].x_m);
+  const double reach = model_.reach_x_m + config_.reach_margin_m;
+  for (int i = 0; i < config_.decision_steps && !terminal(fsm_); ++i) {
+    for (auto [rod, controller] :
+         {std::pair{passer_, &passer_controller_}, std::pair{receiver_, &receiver_controller_},
+          std::pair{opponent_, &opponent_controller_}}) {
+      const sim2d::RodState& r = state_.rods[rod];
+      const control::RodOutput out =
+          controller->update({state_.time_s, r.lateral.position, r.rotary.position});
+      motors_[rod] = {to_motor_command(out.lateral), to_motor_command(out.rotary)};
+    }
+    events_.clear();
+    sim2d::step(model_, state_, motors_, &events_);
+    ++physics_steps_;
+    passer_lateral_sum_ += std::abs(state_.rods[passer_].lateral.velocity);
+    passer_angular_sum_ += std::abs(state_.rods[passer_].rotary.velocity);
+    receiver_lateral_sum_ += std::abs(state_.rods[receiver_].lateral.velocity);
+    receiver_angular_sum_ += std::abs(state_.rods[receiver_].rotary.velocity);
+
+    // What the physics shows, then the first signal the machine has a transition for.
+    const sim2d::BallState& b = state_.ball;
+    bool opponent_touch = false;
+    for (const sim2d::Event& e : events_)
+      if (e.type == sim2d::EventType::Touch && e.rod == opponent_) opponent_touch = true;
+    const double x = side_x(b.x_m);
+    const bool at_receiver = b.in_play && std::abs(x - receiver_x) <= reach;
+    const double speed = std::hypot(b.vx_mps, b.vy_mps);
+    if (speed < config_.dead_speed_mps) {
+      if (slow_since_s_ < 0) slow_since_s_ = state_.time_s;
+    } else {
+      slow_since_s_ = -1;
+    }
+    for (Signal s : kSignals) {
+      bool present = false;
+      switch (s) {
+        case Signal::OpponentTouch:
+          present = opponent_touch;
+          break;
+        case Signal::OutOfPlay:
+          present = !b.in_play;
+          break;
+        case Signal::BallBehind:
+          present = x < passer_x - reach;
+          break;
+        case Signal::AtReceiver:
+          present = at_receiver;
+          break;
+        case Signal::LeftReceiver:
+          present = !at_receiver;
+          break;
+        case Signal::Held:
+          present = at_receiver && state_.time_s - received_at_s_ >= config_.catch_hold_s - 1e-9;
+          break;
+        case Signal::BallAhead:
+          present = x > passer_x + reach;
+          break;
+        case Signal::BallDead:
+          present = slow_since_s_ >= 0 && state_.time_s - slow_since_s_ >= config_.dead_time_s;
+          break;
+        case Signal::StepLimit:
+          break;  // after the decision
+      }
+      if (present && fire(s, result.reward)) break;
+    }
+  }
+  ++steps_;
+  history_.push(control::view_of(model_, state_, config_.side));
+  // Shaping: the ball's stillness while the receiver holds it (and in the step that caught it).
+  if (fsm_ == State::Received || fsm_ == State::Caught) {
+    const double speed = std::hypot(state_.ball.vx_mps, state_.ball.vy_mps);
+    ball_after_catch_sum_ += speed;
+    ++after_catch_steps_;
+    if (config_.reward_shaping) result.reward += stillness_reward(speed);
+  }
+  if (!terminal(fsm_) && steps_ >= config_.max_steps) fire(Signal::StepLimit, result.reward);
+  result.terminal = terminal(fsm_) && fsm_ != State::Timeout;
+  result.truncated = fsm_ == State::Timeout;
+  return result;
+}
+
+}  // namespace foos::learning

@@ -1,0 +1,96 @@
+#include "foos/starkick/table_rig.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace foos::starkick {
+
+namespace {
+
+constexpr double kRaised_rad = 1.5708;  // horizontal: every ball rolls under
+
+control::ControllerConfig controller_config(const sim2d::TableModel& m, int rod) {
+  control::ControllerConfig c;
+  c.limits.travel_m = m.rods[rod].travel_m;
+  return c;
+}
+
+}  // namespace
+
+sim2d::TableModel rig_model(const RigConfig& config, uint64_t seed) {
+  sim2d::TableConfig tc = sim2d::TableConfig::defaults();
+  tc.random_errors.angle_offset_rad = config.angle_error_range_rad;
+  tc.random_errors.x_offset_m = config.x_error_range_m;
+  tc.random_errors.y_offset_m = config.y_error_range_m;
+  return sim2d::build_model(tc, seed);
+}
+
+TableRig::TableRig(const RigConfig& config, uint64_t seed)
+    : config_(config),
+      model_(rig_model(config, seed)),
+      state_(sim2d::initial_state(model_)),
+      controller_(controller_config(model_, config.rod)),
+      sensor_(config.sensor, model_, seed ^ 0x5eed5eedull) {}
+
+double TableRig::figure_nominal_y_m() const {
+  const sim2d::RodConfig& rc = model_.config.rods[config_.rod];
+  return (config_.figure_on_rod - (rc.figures - 1) / 2.0) * rc.spacing_m;
+}
+
+void TableRig::reset(double lateral_m, double angle_rad) {
+  state_ = sim2d::initial_state(model_);
+  for (int rod = 0; rod < sim2d::kRods; ++rod)
+    sim2d::place_rod(model_, state_, rod, 0, kRaised_rad);
+  sim2d::place_rod(model_, state_, config_.rod, lateral_m, angle_rad);
+  sim2d::place_rod(model_, state_, 4, config_.goalie_lateral_m, 0.0);  // away.goalie upright
+  controller_ = control::RodController(controller_config(model_, config_.rod));
+  control::RodCommand hold;
+  controller_.set_command(hold, state_.time_s);
+  sensor_.reset();
+  next_tick_s_ = state_.time_s;
+}
+
+void TableRig::pass(double speed_mps, double vy_mps) {
+  sim2d::place_ball(state_, config_.pass.x_m, config_.pass.y_m, speed_mps, vy_mps);
+}
+
+double TableRig::draw_pass_speed(std::mt19937_64& rng) const {
+  const PassConfig& p = config_.pass;
+  std::normal_distribution<double> n(p.speed_mean_mps, p.speed_sigma_mps);
+  for (int i = 0; i < 1000; ++i) {
+    const double v = n(rng);
+    if (v >= p.speed_min_mps && v <= p.speed_max_mps) return v;
+  }
+  return p.speed_mean_mps;
+}
+
+control::CommandResult TableRig::command(const control::RodCommand& c) {
+  return controller_.set_command(c, state_.time_s);
+}
+
+control::RodFeedback TableRig::feedback() const {
+  const sim2d::RodState& r = state_.rods[config_.rod];
+  return {state_.time_s, r.lateral.position, r.rotary.position};
+}
+
+std::vector<sim2d::Event> TableRig::run(double duration_s, const std::function<bool()>& on_tick) {
+  std::vector<sim2d::Event> events;
+  const auto steps = static_cast<long>(std::lround(duration_s / model_.step_s));
+  sim2d::MotorCommands motors = sim2d::hold_all();
+  for (long k = 0; k < steps; ++k) {
+    if (on_tick && state_.time_s + 1e-9 >= next_tick_s_) {
+      next_tick_s_ += config_.decision_period_s;
+      if (!on_tick()) break;
+    }
+    const control::RodOutput out = controller_.update(feedback());
+    auto axis = [](const control::AxisOutput& a) {
+      return a.hold ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u);
+    };
+    motors[config_.rod] = {axis(out.lateral), axis(out.rotary)};
+    sim2d::step(model_, state_, motors, &events);
+    sensor_.observe(state_);
+  }
+  return events;
+}
+
+}  // namespace foos::starkick

@@ -1,0 +1,430 @@
+// foos-agent: a trained policy (learning/policies/*.pb, `foos train`'s policy.pb) playing on
+// DDS, on a simulated or a real table. Reads the table (ground truth table_state; with --ball
+// vision the ball from the tracker's `foos/ball`, the rods from table_state, as foos-opponent
+// does), keeps the policy task's observation history (the same PositionHistory the in-process
+// tasks fill), decides every decision tick (20 ms) with PolicyRunner, and publishes rod
+// commands for the task's controlled rods of its side. In lockstep it registers as a player so
+// its control waits for every decision.
+//
+// Bad input never reaches the policy: a table state with a non-finite number is dropped (the
+// rods it drives hold for that decision, so a lockstep control is never left waiting), counted
+// and logged; a policy file that does not load ends the process with status 2 and the file's
+// name. With --reset-episodes it also plays episodes on a simulated table: it resets the
+// table (sim_control reset) to the task's own episode start for seed --episode-seed + k, and
+// again when the ball leaves play, leaves the controlled rods' reach or --episode-s passed.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+#include "foos/bus/bus.h"
+#include "foos/config/yaml_config.h"
+#include "foos/control/players.h"
+#include "foos/learning/policy_runner.h"
+#include "foos/learning/task_factory.h"
+#include "foos/service/convert.h"
+#include "foos/service/service.h"
+
+using namespace foos;
+
+namespace {
+
+struct Options {
+  service::CommonOptions common;
+  std::string side = "home";
+  std::string policy;          // the policy file
+  std::string ball = "truth";  // truth: table_state's ball; vision: foos/ball
+  double ball_wait_s = 0.5;
+  bool stochastic = false;  // sample the actions instead of the most likely ones
+  uint64_t policy_seed = 1;
+  std::string opponent = "all";  // tasks with a rule-based opponent
+  int lesson = 0;
+  std::vector<float> extra;  // the task's extra inputs (e.g. the dribble's target); empty:
+                             // the task's own for the episode
+  bool reset_episodes = false;
+  uint64_t episode_seed = 1000;
+  double episode_s = 10.0;  // tick-tack's 500 decisions of 20 ms
+  std::string log_actions;  // CSV of every decision: tick, observation, action
+};
+
+struct ConfigFailure : config::ConfigError {
+  using config::ConfigError::ConfigError;
+};
+
+bool finite_state(const msg::TableState& m, std::string* what) {
+  const auto& b = m.ball();
+  for (double v : {b.x_m(), b.y_m(), b.vx_mps(), b.vy_mps()})
+    if (!std::isfinite(v)) return *what = "ball", false;
+  for (int r = 0; r < 8; ++r) {
+    const auto& rod = m.rods()[r];
+    for (double v : {rod.lateral().position(), rod.lateral().velocity(), rod.rotary().position(),
+                     rod.rotary().velocity()})
+      if (!std::isfinite(v)) return *what = sim2d::rod_id(r), false;
+  }
+  if (!std::isfinite(m.time_s())) return *what = "time_s", false;
+  return true;
+}
+
+class Agent {
+ public:
+  explicit Agent(const Options& o)
+      : o_(o),
+        side_(o.side == "home" ? 0 : 1),
+        name_("foos-agent." + o.side),
+        model_(service::load_model(o.common)),
+        runner_(load_runner(o)),
+        task_(make_task(o)),
+        geometry_(control::player_geometry(model_, side_)),
+        roles_(task_->controlled_roles()),
+        history_(task_->layout()),
+        drops_(name_),
+        participant_(name_, o.common.dds_profile),
+        command_writer_(participant_, bus::rod_command_topic(side_)),
+        control_writer_(participant_, bus::kSimControlTopic),
+        diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
+        state_reader_(participant_, bus::kTableStateTopic,
+                      [this](msg::TableState&& m) { on_state(m); }) {
+    check_policy_fits_task();
+    if (!o.extra.empty() && static_cast<int>(o.extra.size()) != task_->layout().extra)
+      throw ConfigFailure("--extra: the task " + task_->name() + " takes " +
+                          std::to_string(task_->layout().extra) + " extra inputs, got " +
+                          std::to_string(o.extra.size()));
+    const double period = o.common.decision_ticks * o.common.tick_steps * model_.step_s;
+    if (std::abs(period - control::kDecisionPeriod_s) > 1e-9)
+      service::log(name_, "warning: decisions every " + std::to_string(period) +
+                              " s, the policy was trained at " +
+                              std::to_string(control::kDecisionPeriod_s) + " s");
+    task_->reset(o.episode_seed);
+    extra_ = o.extra.empty() ? task_->extra_inputs() : o.extra;
+    obs_.resize(runner_.observation_size());
+    if (!o.log_actions.empty()) {
+      actions_log_.open(o.log_actions);
+      if (!actions_log_) throw std::runtime_error(o.log_actions + ": cannot write");
+      actions_log_ << "tick,time_s";
+      for (int i = 0; i < runner_.observation_size(); ++i) actions_log_ << ",obs" << i;
+      for (int i = 0; i < 2 * runner_.rods(); ++i) actions_log_ << ",action" << i;
+      actions_log_ << "\n";
+    }
+    if (o.ball == "vision")
+      ball_reader_.emplace(participant_, bus::kBallTopic,
+                           [this](msg::BallEstimate&& m) { on_ball(m); });
+  }
+
+  int run() {
+    std::string rods;
+    for (control::Role r : roles_)
+      rods += (rods.empty() ? "" : ", ") + sim2d::rod_id(side_ * 4 + static_cast<int>(r));
+    service::log(name_, "playing " + o_.policy + " (" + runner_.policy().task + ", " +
+                            learning::to_string(runner_.action_space()) + ", " +
+                            (o_.stochastic ? "stochastic" : "greedy") + ") on " + rods + " from " +
+                            (o_.ball == "vision" ? "the vision's ball estimate" : "the true ball") +
+                            (o_.reset_episodes ? ", resetting episodes" : ""));
+    auto last_announce = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+    auto last_diag = std::chrono::steady_clock::now();
+    int announced_to = -1;  // sim_control readers matched at the last announcement
+    while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
+      const auto now = std::chrono::steady_clock::now();
+      // Also at once when a reader (the control, the simulator) matches: a registration written
+      // before the control's reader matched is lost (volatile), and in lockstep the table would
+      // run on for 2 s without this player.
+      if (now - last_announce > std::chrono::seconds(2) ||
+          control_writer_.matched() != announced_to) {
+        announced_to = control_writer_.matched();
+        control_writer_.write(registration());
+        last_announce = now;
+      }
+      std::lock_guard lock(mutex_);
+      if (now - last_diag > std::chrono::seconds(1)) {
+        diagnostics_writer_.write(
+            service::diagnostics(o_.common.table_id, name_, last_time_s_, drops_, 0));
+        last_diag = now;
+      }
+      if (waiting_ && now - waiting_since_ > std::chrono::duration<double>(o_.ball_wait_s)) {
+        ++ball_waits_timed_out_;
+        decide(*waiting_);
+      }
+    }
+    msg::SimControl bye = registration();
+    bye.kind(1);
+    control_writer_.write(bye);
+    std::lock_guard lock(mutex_);
+    stopped_ = true;
+    diagnostics_writer_.write(
+        service::diagnostics(o_.common.table_id, name_, last_time_s_, drops_, 0));
+    service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions, " +
+                            std::to_string(drops_.dropped_count()) + " dropped, " +
+                            std::to_string(episodes_) + " episodes reset" +
+                            (o_.ball == "vision" ? ", " + std::to_string(ball_waits_timed_out_) +
+                                                       " without their tick's ball estimate"
+                                                 : std::string()));
+    return 0;
+  }
+
+ private:
+  static learning::PolicyRunner load_runner(const Options& o) {
+    try {
+      return learning::PolicyRunner::load(o.policy, o.policy_seed);
+    } catch (const std::exception& e) {
+      // load_policy's and the runner's messages start with the path.
+      throw ConfigFailure(std::string("cannot use the policy: ") + e.what());
+    }
+  }
+
+  std::unique_ptr<learning::Task> make_task(const Options& o) const {
+    learning::Hyperparameters hp;
+    hp.task = runner_.policy().task;
+    hp.action_space = runner_.action_space();
+    hp.opponent = o.opponent;
+    hp.lesson = o.lesson;
+    std::unique_ptr<learning::Task> t;
+    try {
+      t = learning::make_task(hp, model_, side_);
+    } catch (const std::exception& e) {
+      throw ConfigFailure(o.policy + ": task \"" + hp.task + "\": " + e.what());
+    }
+    if (o.lesson < 0 || o.lesson >= t->lessons())
+      throw ConfigFailure("--lesson " + std::to_string(o.lesson) + ": the task " + t->name() +
+                          " has lessons 0.." + std::to_string(t->lessons() - 1));
+    t->set_lesson(o.lesson);
+    return t;
+  }
+
+  void check_policy_fits_task() const {
+    if (runner_.observation_size() != task_->observation_size() ||
+        runner_.rods() != static_cast<int>(roles_.size()) ||
+        runner_.action_space() != task_->action_space())
+      throw ConfigFailure(o_.policy + ": the policy takes " +
+                          std::to_string(runner_.observation_size()) + " observations for " +
+                          std::to_string(runner_.rods()) + " rods, the task " + task_->name() +
+                          " gives " + std::to_string(task_->observation_size()) + " for " +
+                          std::to_string(roles_.size()));
+  }
+
+  void on_state(const msg::TableState& m) {
+    if (m.table_id() != o_.common.table_id) return;  // another table's
+    if (m.tick() % o_.common.decision_ticks != 0) return;
+    std::lock_guard lock(mutex_);
+    if (stopped_) return;
+    if (o_.ball == "vision" && !(ball_ && ball_->tick() == m.tick())) {
+      if (!ball_ || ball_->tick() != 0) {
+        waiting_ = m;
+        waiting_since_ = std::chrono::steady_clock::now();
+        return;
+      }
+    }
+    decide(m);
+  }
+
+  void on_ball(const msg::BallEstimate& b) {
+    if (b.table_id() != o_.common.table_id) return;
+    std::lock_guard lock(mutex_);
+    if (stopped_) return;
+    ball_ = b;
+    if (waiting_ && waiting_->tick() == b.tick()) decide(*waiting_);
+  }
+
+  // mutex_ held. Always answers the tick (hold when nothing else), so that a lockstep control
+  // is never left waiting for this agent.
+  void decide(const msg::TableState& m) {
+    waiting_.reset();
+    drops_.received();
+    last_time_s_ = m.time_s();
+    std::vector<control::RodCommand> commands(roles_.size(), control::RodCommand{});
+    std::string what;
+    if (!finite_state(m, &what)) {
+      drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + what +
+                  " not finite; holding");
+      fresh_history_ = true;  // frames around a bad one do not make a history
+      return publish(m.tick(), commands);
+    }
+    sim2d::TableState state = service::from_msg(model_, m);
+    if (o_.ball == "vision") {
+      if (ball_ && !ball_->lost() && std::isfinite(ball_->x_m()) && std::isfinite(ball_->y_m())) {
+        state.ball.x_m = ball_->x_m();
+        state.ball.y_m = ball_->y_m();
+        state.ball.vx_mps = ball_->vx_mps();
+        state.ball.vy_mps = ball_->vy_mps();
+        state.ball.in_play = true;
+        state.ball.pinned_by = -1;
+      } else {
+        state.ball.in_play = false;
+      }
+    }
+    const control::PlayerView view = control::view_of(model_, state, side_);
+    if (o_.reset_episodes && episode_over(view, m.time_s())) {
+      reset_table(m.tick(), m.time_s());
+      return publish(m.tick(), commands);  // hold while the table resets
+    }
+    if (fresh_history_)
+      history_.restart(view);
+    else
+      history_.push(view);
+    fresh_history_ = false;
+    history_.write(obs_.data(), extra_.data());
+    try {
+      const learning::Action a = runner_.act(obs_, !o_.stochastic);
+      for (size_t k = 0; k < roles_.size(); ++k)
+        commands[k] = learning::rod_command_of(runner_.action_space(), a, static_cast<int>(k),
+                                               static_cast<int>(roles_.size()));
+      log_action(m, a);
+    } catch (const std::invalid_argument& e) {
+      drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + e.what() + "; holding");
+      fresh_history_ = true;
+      std::fill(commands.begin(), commands.end(), control::RodCommand{});
+    }
+    ++decisions_;
+    publish(m.tick(), commands);
+  }
+
+  void publish(uint64_t tick, const std::vector<control::RodCommand>& commands) {
+    msg::RodCommands out;
+    out.table_id(o_.common.table_id);
+    out.agent_id(name_);
+    out.tick(tick);
+    for (size_t k = 0; k < roles_.size(); ++k)
+      out.rods().push_back(service::encode(static_cast<int>(roles_[k]), commands[k]));
+    command_writer_.write(out);
+  }
+
+  // With --reset-episodes: the first decision, the ball out of play or beyond every controlled
+  // rod's reach, or the episode's time up.
+  bool episode_over(const control::PlayerView& view, double time_s) const {
+    if (!episode_started_) return true;
+    if (!view.ball.visible) return true;
+    if (time_s - episode_start_s_ >= o_.episode_s - 1e-9) return true;
+    bool near = false;
+    for (control::Role r : roles_)
+      near |= std::abs(view.ball.x_m - geometry_.own[static_cast<int>(r)].x_m) <=
+              model_.reach_x_m + 0.01;
+    return !near;
+  }
+
+  // The task's episode start for the next seed, as a sim_control reset (with an ack of this
+  // tick, which the simulator applies before it steps).
+  void reset_table(uint64_t tick, double time_s) {
+    task_->reset(o_.episode_seed + episodes_);
+    if (o_.extra.empty()) extra_ = task_->extra_inputs();
+    const sim2d::TableState& s = task_->state();
+    msg::SimControl c = registration();
+    c.kind(2);
+    c.tick(tick);
+    c.action(3);
+    c.ball_in_play(s.ball.in_play);
+    c.x_m(s.ball.x_m);
+    c.y_m(s.ball.y_m);
+    c.vx_mps(s.ball.vx_mps);
+    c.vy_mps(s.ball.vy_mps);
+    for (int r = 0; r < sim2d::kRods; ++r) {
+      c.rod_lateral_m()[r] = s.rods[r].lateral.position;
+      c.rod_angle_rad()[r] = s.rods[r].rotary.position;
+    }
+    control_writer_.write(c);
+    ++episodes_;
+    episode_started_ = true;
+    // The reset lands at the simulator before it steps this tick; the next decision is the
+    // episode's first, 20 ms into it.
+    episode_start_s_ = time_s;
+    fresh_history_ = true;
+  }
+
+  void log_action(const msg::TableState& m, const learning::Action& a) {
+    if (!actions_log_.is_open()) return;
+    char buf[32];
+    actions_log_ << m.tick();
+    std::snprintf(buf, sizeof buf, ",%.9g", m.time_s());
+    actions_log_ << buf;
+    for (float v : obs_) {
+      std::snprintf(buf, sizeof buf, ",%.9g", v);
+      actions_log_ << buf;
+    }
+    if (runner_.action_space() == learning::ActionSpace::Discrete)
+      for (int v : a.discrete) actions_log_ << "," << v;
+    else
+      for (float v : a.continuous) {
+        std::snprintf(buf, sizeof buf, ",%.9g", v);
+        actions_log_ << buf;
+      }
+    actions_log_ << "\n";
+    actions_log_.flush();
+  }
+
+  msg::SimControl registration() const {
+    return service::registration(o_.common.table_id, name_, service::kPlayerAgent, side_,
+                                 o_.common.decision_ticks);
+  }
+
+  Options o_;
+  int side_;
+  std::string name_;
+  sim2d::TableModel model_;
+  learning::PolicyRunner runner_;
+  std::unique_ptr<learning::Task> task_;
+  control::PlayerGeometry geometry_;
+  std::vector<control::Role> roles_;
+  learning::PositionHistory history_;
+  std::vector<float> extra_, obs_;
+  std::ofstream actions_log_;
+  service::DropCounter drops_;
+  bus::Participant participant_;
+  bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> command_writer_;
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
+  bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
+  std::mutex mutex_;
+  bool fresh_history_ = true;
+  bool episode_started_ = false;
+  double episode_start_s_ = 0, last_time_s_ = 0;
+  uint64_t decisions_ = 0, episodes_ = 0;
+  bool stopped_ = false;
+  std::optional<msg::BallEstimate> ball_;
+  std::optional<msg::TableState> waiting_;
+  std::chrono::steady_clock::time_point waiting_since_;
+  uint64_t ball_waits_timed_out_ = 0;
+  // Last: no callback runs before the rest exists or after it is gone.
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader_;
+  std::optional<bus::Reader<msg::BallEstimate, msg::BallEstimatePubSubType>> ball_reader_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"foos-agent: a trained policy playing on DDS"};
+  Options o;
+  service::add_common_options(app, o.common);
+  app.add_option("--side", o.side, "home or away")
+      ->check(CLI::IsMember({"home", "away"}))
+      ->required();
+  app.add_option("--policy", o.policy, "policy file (foos train's policy.pb, learning/policies/)")
+      ->required();
+  app.add_option("--ball", o.ball, "truth (table_state) or vision (the tracker's foos/ball)")
+      ->check(CLI::IsMember({"truth", "vision"}))
+      ->capture_default_str();
+  app.add_option("--ball-wait-s", o.ball_wait_s,
+                 "with --ball vision, how long a decision waits for its tick's estimate")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_flag("--stochastic", o.stochastic, "sample the actions (default: the most likely)");
+  app.add_option("--policy-seed", o.policy_seed, "seed of the sampled actions")
+      ->capture_default_str();
+  app.add_option("--opponent", o.opponent, "the task's rule-based opponent, for tasks with one")
+      ->capture_default_str();
+  app.add_option("--lesson", o.lesson, "the task's lesson")->capture_default_str();
+  app.add_option("--extra", o.extra,
+                 "the task's extra inputs (e.g. the dribble's target), comma separated; "
+                 "default: the task's own for each episode")
+      ->delimiter(',');
+  app.add_flag("--reset-episodes", o.reset_episodes,
+               "simulated table: reset it to the task's episode start (sim_control) at the start "
+               "and whenever an episode ends");
+  app.add_option("--episode-seed", o.episode_seed,
+                 "with --reset-episodes: episode k starts as the task's reset(seed + k)")
+      ->capture_default_str();
+  app.add_option("--episode-s", o.episode_s, "with --reset-episodes: table time per episode")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--log-actions", o.log_actions,
+                 "CSV of every decision: tick, time, the observation and the action");
+  return service::run_service("foos-agent", argc, argv, app, [&] { return Agent(o).run(); });
+}

@@ -1,0 +1,352 @@
+// `foos starkick --trials N --seed S [--seeds K] [--out DIR]`: paper 000's experiment in-process
+// (foos/starkick/experiment.h): per seed a table with its own per-figure errors, N trials of
+// pass, lock and (when locked) slide-kick, a CSV row per trial, the learned state saved; over the
+// seeds a summary CSV and the plots of the paper's Figs. 9 to 12 as PNG.
+#include "starkick_command.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "foos/starkick/files.h"
+
+namespace foos::cli {
+
+namespace {
+
+struct StarKickOptions {
+  int trials = 100;
+  uint64_t seed = 1;
+  int seeds = 1;
+  std::string out = "out/starkick";
+  std::string demo;        // a demonstration file; empty: the synthesised one
+  std::string resume;      // a learned-state file to continue from (one seed)
+  std::string write_demo;  // write the synthesised demonstration here and exit
+  bool quiet = false;
+  bool no_learning = false;
+};
+
+struct Series {
+  std::string label;
+  cv::Scalar colour;
+  std::vector<double> x, mean, spread;  // spread: +- one standard deviation, may be empty
+  bool dotted = false;
+};
+
+void plot(const std::string& path, const std::string& title, const std::string& x_label,
+          const std::vector<Series>& series, double y_min, double y_max) {
+  const int w = 900, h = 500, ml = 70, mr = 20, mt = 50, mb = 50;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  double x0 = 1e9, x1 = -1e9;
+  for (const Series& s : series)
+    for (double x : s.x) x0 = std::min(x0, x), x1 = std::max(x1, x);
+  if (!(x1 > x0)) x1 = x0 + 1;
+  auto px = [&](double x, double y) {
+    y = std::clamp(y, y_min, y_max);
+    return cv::Point(ml + static_cast<int>((w - ml - mr) * (x - x0) / (x1 - x0)),
+                     h - mb - static_cast<int>((h - mt - mb) * (y - y_min) / (y_max - y_min)));
+  };
+  for (int i = 0; i <= 4; ++i) {
+    const double y = y_min + (y_max - y_min) * i / 4;
+    cv::line(img, px(x0, y), px(x1, y), cv::Scalar(225, 225, 225), 1);
+    char t[32];
+    std::snprintf(t, sizeof t, "%.2f", y);
+    cv::putText(img, t, px(x0, y) + cv::Point(-60, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  for (int i = 0; i <= 5; ++i) {
+    const double x = x0 + (x1 - x0) * i / 5;
+    char t[32];
+    std::snprintf(t, sizeof t, "%.3g", x);
+    cv::putText(img, t, px(x, y_min) + cv::Point(-10, 20), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::rectangle(img, px(x0, y_min), px(x1, y_max), cv::Scalar(0, 0, 0), 1);
+  for (const Series& s : series) {
+    if (!s.spread.empty()) {
+      cv::Mat band = img.clone();
+      std::vector<cv::Point> poly;
+      for (size_t i = 0; i < s.x.size(); ++i) poly.push_back(px(s.x[i], s.mean[i] + s.spread[i]));
+      for (size_t i = s.x.size(); i-- > 0;) poly.push_back(px(s.x[i], s.mean[i] - s.spread[i]));
+      cv::fillPoly(band, std::vector<std::vector<cv::Point>>{poly}, s.colour);
+      cv::addWeighted(band, 0.18, img, 0.82, 0, img);
+    }
+    for (size_t i = 1; i < s.x.size(); ++i) {
+      if (s.dotted) {
+        cv::circle(img, px(s.x[i], s.mean[i]), 2, s.colour, -1, cv::LINE_AA);
+      } else {
+        cv::line(img, px(s.x[i - 1], s.mean[i - 1]), px(s.x[i], s.mean[i]), s.colour, 2,
+                 cv::LINE_AA);
+      }
+    }
+  }
+  cv::putText(img, title, {ml, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  cv::putText(img, x_label, {w / 2 - 60, h - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  int ly = mt + 20;
+  for (const Series& s : series) {
+    cv::line(img, {w - 260, ly - 4}, {w - 230, ly - 4}, s.colour, 2);
+    cv::putText(img, s.label, {w - 222, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+    ly += 20;
+  }
+  if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write the plot");
+}
+
+// Mean of v[i - half .. i + half] clipped to the range (the paper's 9-trial smoothing: half 4).
+std::vector<double> smooth(const std::vector<double>& v, int half) {
+  std::vector<double> out(v.size());
+  const int n = static_cast<int>(v.size());
+  for (int i = 0; i < n; ++i) {
+    double s = 0;
+    int c = 0;
+    for (int j = std::max(0, i - half); j <= std::min(n - 1, i + half); ++j) s += v[j], ++c;
+    out[i] = s / c;
+  }
+  return out;
+}
+
+void mean_sd(const std::vector<std::vector<double>>& rows, size_t i, double& mean, double& sd) {
+  double s = 0, ss = 0;
+  int n = 0;
+  for (const auto& r : rows)
+    if (i < r.size()) s += r[i], ss += r[i] * r[i], ++n;
+  mean = n ? s / n : 0;
+  sd = n > 1 ? std::sqrt(std::max(0.0, (ss - n * mean * mean) / (n - 1))) : 0;
+}
+
+Series across(const std::string& label, cv::Scalar colour,
+              const std::vector<std::vector<double>>& rows, size_t length, double x_first = 1) {
+  Series s{label, colour, {}, {}, {}};
+  for (size_t i = 0; i < length; ++i) {
+    double m, sd;
+    mean_sd(rows, i, m, sd);
+    s.x.push_back(x_first + i);
+    s.mean.push_back(m);
+    s.spread.push_back(sd);
+  }
+  return s;
+}
+
+double window_mean(const std::vector<std::vector<double>>& rows, size_t from, size_t to) {
+  double s = 0;
+  int n = 0;
+  for (const auto& r : rows)
+    for (size_t i = from; i < to && i < r.size(); ++i) s += r[i], ++n;
+  return n ? s / n : 0;
+}
+
+int run_starkick(const StarKickOptions& o) {
+  if (!o.write_demo.empty()) {
+    const starkick::Demonstration d = starkick::synthesise_human_slide_kick();
+    starkick::save_demonstration(o.write_demo, d);
+    std::cout << o.write_demo << ": " << d.t_s.size() << " samples; " << d.description << "\n";
+    return kExitOk;
+  }
+  if (o.trials < 1) throw std::invalid_argument("--trials: must be >= 1");
+  if (o.seeds < 1) throw std::invalid_argument("--seeds: must be >= 1");
+  if (!o.resume.empty() && o.seeds != 1)
+    throw std::invalid_argument("--resume: continues one session, so --seeds must be 1");
+  const starkick::Demonstration demo = o.demo.empty() ? starkick::synthesise_human_slide_kick()
+                                                      : starkick::load_demonstration(o.demo);
+  std::optional<starkick::LearnedState> resume;
+  if (!o.resume.empty()) resume = starkick::load_learned_state(o.resume);
+  std::filesystem::create_directories(o.out);
+  starkick::ExperimentConfig config;
+  config.learn = !o.no_learning;
+  const auto t0 = std::chrono::steady_clock::now();
+
+  std::vector<std::vector<double>> rewards, locks, d_lat, d_ang;
+  std::vector<starkick::TrialRecord> first_kick, late_kick;  // seed S only: Fig. 12
+  for (int k = 0; k < o.seeds; ++k) {
+    const uint64_t seed = o.seed + k;
+    const std::string dir = o.out + "/seed_" + std::to_string(seed);
+    std::filesystem::create_directories(dir);
+    starkick::Experiment e(config, demo, seed, resume);
+    const sim2d::FigureModel& f = e.rig().model().figures[e.rig().figure()];
+    std::ofstream csv(dir + "/trials.csv");
+    if (!csv) throw std::runtime_error(dir + "/trials.csv: cannot write");
+    csv << "trial,pass_speed_mps,a_w_rad,x_w_m,lock_outcome,a_l_rad,x_l_m,truly_pinned,"
+           "slide_kick,d_lateral_m,d_angle_rad,kicked,goal,reward\n";
+    std::vector<double> rew, lck, dl, da;
+    for (int i = 0; i < o.trials; ++i) {
+      const starkick::TrialRecord r = e.run_trial();
+      char line[320];
+      std::snprintf(line, sizeof line, "%d,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%d,%d,%.5f,%.4f,%d,%d,%.1f",
+                    r.trial, r.pass_speed_mps, r.a_w_rad, r.x_w_m,
+                    starkick::to_string(r.lock.outcome), r.lock.a_l_rad, r.lock.x_l_m,
+                    r.truly_pinned, r.slide_kick, r.d_lateral, r.d_angle, r.kicked, r.goal,
+                    r.reward);
+      csv << line << '\n';
+      rew.push_back(r.reward);
+      lck.push_back(r.lock.outcome == starkick::LockOutcome::Locked ? 1.0 : 0.0);
+      if (r.slide_kick) {
+        dl.push_back(r.d_lateral);
+        da.push_back(r.d_angle);
+        if (k == 0 && first_kick.empty()) first_kick.push_back(r);
+        if (k == 0 && r.goal && dl.size() >= 15 && late_kick.empty()) late_kick.push_back(r);
+      }
+    }
+    starkick::save_learned_state(dir + "/learned.pb", e.learned());
+    rewards.push_back(rew);
+    locks.push_back(lck);
+    d_lat.push_back(dl);
+    d_ang.push_back(da);
+    if (!o.quiet) {
+      std::printf(
+          "seed %llu: figure errors angle %+.3f rad x %+.1f mm; lock rate %.2f, mean reward "
+          "%.2f; learned a_w %.3f rad x_w %.1f mm -> %s/learned.pb\n",
+          static_cast<unsigned long long>(seed), f.angle_offset_rad, f.x_offset_m * 1e3,
+          window_mean({lck}, 0, lck.size()), window_mean({rew}, 0, rew.size()),
+          e.lock_learner().a_w(), e.lock_learner().x_w() * 1e3, dir.c_str());
+      std::fflush(stdout);
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // Summary per trial over the seeds: reward smoothed over 9 trials, lock rate over 10.
+  std::vector<std::vector<double>> rew9, lock10;
+  for (const auto& r : rewards) rew9.push_back(smooth(r, 4));
+  for (const auto& l : locks) lock10.push_back(smooth(l, 5));
+  std::ofstream sum(o.out + "/summary.csv");
+  sum << "trial,reward_mean,reward_sd,reward9_mean,reward9_sd,lock_mean,lock10_mean,lock10_sd\n";
+  for (int i = 0; i < o.trials; ++i) {
+    double rm, rs, r9m, r9s, lm, ls, l10m, l10s;
+    mean_sd(rewards, i, rm, rs);
+    mean_sd(rew9, i, r9m, r9s);
+    mean_sd(locks, i, lm, ls);
+    mean_sd(lock10, i, l10m, l10s);
+    sum << i + 1 << ',' << rm << ',' << rs << ',' << r9m << ',' << r9s << ',' << lm << ',' << l10m
+        << ',' << l10s << '\n';
+  }
+  const size_t n = static_cast<size_t>(o.trials);
+  plot(o.out + "/starkick_reward.png",
+       "Fig. 9: reward per trial, smoothed over 9 trials (mean +- sd over " +
+           std::to_string(o.seeds) + " seeds)",
+       "trial", {across("reward (9-trial mean)", cv::Scalar(200, 80, 0), rew9, n)}, 0, 1);
+  plot(
+      o.out + "/starkick_lock_rate.png",
+      "Fig. 10: lock rate, 11-trial window (mean +- sd over " + std::to_string(o.seeds) + " seeds)",
+      "trial", {across("lock rate", cv::Scalar(0, 140, 0), lock10, n)}, 0, 1);
+  // Fig. 11: d_a over slide-kick trials, averaged over 10 trials as the paper does.
+  size_t kicks = 1000000;
+  for (const auto& d : d_lat) kicks = std::min(kicks, d.size());
+  if (kicks >= 2) {
+    std::vector<std::vector<double>> dl10, da10;
+    for (const auto& d : d_lat) dl10.push_back(smooth(d, 5));
+    for (const auto& d : d_ang) da10.push_back(smooth(d, 5));
+    double dl_max = 0, da_max = 0;
+    for (const auto& d : dl10)
+      for (double v : d) dl_max = std::max(dl_max, v);
+    for (const auto& d : da10)
+      for (double v : d) da_max = std::max(da_max, v);
+    Series sl = across("position d_a (m) / max", cv::Scalar(200, 80, 0), dl10, kicks);
+    Series sa = across("angle d_a (rad) / max", cv::Scalar(0, 0, 200), da10, kicks);
+    for (auto& v : sl.mean) v /= dl_max;
+    for (auto& v : sl.spread) v /= dl_max;
+    for (auto& v : sa.mean) v /= da_max;
+    for (auto& v : sa.spread) v /= da_max;
+    char title[200];
+    std::snprintf(title, sizeof title,
+                  "Fig. 11: eq. 3 d_a per slide-kick trial, 11-trial mean (max %.3f m, %.1f rad)",
+                  dl_max, da_max);
+    plot(o.out + "/starkick_similarity.png", title, "slide-kick trial (locked trials only)",
+         {sl, sa}, 0, 1);
+    std::ofstream sim(o.out + "/similarity.csv");
+    sim << "slide_kick_trial,d_lateral_mean_m,d_lateral_sd_m,d_angle_mean_rad,d_angle_sd_rad\n";
+    for (size_t i = 0; i < kicks; ++i) {
+      double a, b, c, d;
+      mean_sd(d_lat, i, a, b);
+      mean_sd(d_ang, i, c, d);
+      sim << i + 1 << ',' << a << ',' << b << ',' << c << ',' << d << '\n';
+    }
+  }
+  // Fig. 12: the human and the robot, first slide-kick and a late one that scored (seed S).
+  auto trajectory_plot = [&](const std::string& path, bool angle) {
+    std::vector<Series> s;
+    Series human{"human (demonstration)",
+                 cv::Scalar(0, 0, 0),
+                 demo.t_s,
+                 angle ? demo.angle_rad : demo.lateral_m,
+                 {}};
+    for (double& t : human.x) t *= 1e3;
+    if (!angle)
+      for (double& v : human.mean) v *= 1e3;
+    s.push_back(human);
+    auto robot = [&](const starkick::TrialRecord& r, cv::Scalar c) {
+      Series q{"robot, trial " + std::to_string(r.trial),           c,  r.feedback.t_s,
+               angle ? r.feedback.angle_rad : r.feedback.lateral_m, {}, true};
+      for (double& t : q.x) t *= 1e3;
+      if (!angle)
+        for (double& v : q.mean) v *= 1e3;
+      s.push_back(q);
+    };
+    if (!first_kick.empty()) robot(first_kick[0], cv::Scalar(0, 0, 220));
+    if (!late_kick.empty()) robot(late_kick[0], cv::Scalar(0, 160, 0));
+    double lo = 0, hi = 0;
+    for (const Series& q : s)
+      for (double v : q.mean) lo = std::min(lo, v), hi = std::max(hi, v);
+    plot(path,
+         std::string("Fig. 12: ") + (angle ? "turning (rad)" : "moving (mm)") +
+             ", human vs robot, seed " + std::to_string(o.seed),
+         "time (ms)", s, lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo));
+  };
+  trajectory_plot(o.out + "/starkick_trajectory_position.png", false);
+  trajectory_plot(o.out + "/starkick_trajectory_angle.png", true);
+
+  std::printf("%d seeds x %d trials in %.1f s wall\n", o.seeds, o.trials, wall);
+  std::printf("lock rate: trials 1-10 %.2f, 11-20 %.2f, 21-%d %.2f\n", window_mean(locks, 0, 10),
+              window_mean(locks, 10, 20), o.trials, window_mean(locks, 20, n));
+  std::printf("mean reward: trials 1-9 %.2f, 10-20 %.2f, 21-%d %.2f\n", window_mean(rewards, 0, 9),
+              window_mean(rewards, 9, 20), o.trials, window_mean(rewards, 20, n));
+  if (kicks >= 10)
+    std::printf(
+        "d_a position (m): slide-kicks 1-10 %.3f, last 10 of %zu %.3f; angle (rad): %.2f, "
+        "%.2f\n",
+        window_mean(d_lat, 0, 10), kicks, window_mean(d_lat, kicks - 10, kicks),
+        window_mean(d_ang, 0, 10), window_mean(d_ang, kicks - 10, kicks));
+  std::printf("wrote %s/summary.csv and the plots %s/starkick_*.png\n", o.out.c_str(),
+              o.out.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_starkick_command(CLI::App& foos) {
+  auto o = std::make_shared<StarKickOptions>();
+  CLI::App* app = foos.add_subcommand(
+      "starkick", "paper 000's lock and slide-kick learning experiment on in-process tables");
+  app->add_option("--trials", o->trials, "trials per seed (default 100)");
+  app->add_option("--seed", o->seed, "first seed: table errors, passes, sensor noise (default 1)");
+  app->add_option("--seeds", o->seeds, "how many seeds from --seed (default 1)");
+  app->add_option("--out", o->out, "output folder (default out/starkick)");
+  app->add_option("--demo", o->demo, "demonstration file (default: the synthesised one)");
+  app->add_option("--resume", o->resume, "learned-state file of an earlier session to continue");
+  app->add_option("--write-demo", o->write_demo,
+                  "write the synthesised human demonstration to this file and exit");
+  app->add_flag("--quiet", o->quiet, "no line per seed");
+  app->add_flag("--no-learning", o->no_learning,
+                "baseline: keep the initial lock guess and the demonstration's primitives");
+  return {app, [o] {
+            try {
+              return run_starkick(*o);
+            } catch (const starkick::StarKickFileError& e) {
+              std::cerr << "foos starkick: " << e.what() << "\n";
+              return kExitBadInput;
+            } catch (const std::invalid_argument& e) {
+              std::cerr << "foos starkick: " << e.what() << "\n";
+              return kExitBadInput;
+            } catch (const std::exception& e) {
+              std::cerr << "foos starkick: " << e.what() << "\n";
+              return kExitFailed;
+            }
+          }};
+}
+
+}  // namespace foos::cli

@@ -1,0 +1,5 @@
+add_executable(test_plot_command test_plot_command.cpp)
+target_link_libraries(test_plot_command PRIVATE GTest::gtest_main ${OpenCV_LIBS})
+target_include_directories(test_plot_command SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_plot_command PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+gtest_discover_tests(test_plot_command DISCOVERY_TIMEOUT 30)

@@ -1,0 +1,316 @@
+// foos-agent and `foos eval` as real processes: a trained policy (here a small hand-made one,
+// saved as a policy file) plays tick-tack over DDS in lockstep (foos-sim, foos-control,
+// foos-agent), its rod commands move the rod, and its decisions are PolicyRunner's on the same
+// observations; a bad policy file or a table state with NaN is refused, never acted on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <random>
+#include <sstream>
+
+#include "child_process.h"
+#include "foos/bus/bus.h"
+#include "foos/learning/policy_runner.h"
+#include "foos/recording/recording.h"
+#include "foos/service/convert.h"
+
+namespace foos {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::bin;
+using testing::ChildProcess;
+using testing::eventually;
+
+// A tick-tack policy (12 observations, one rod: two ternary branches) with random weights large
+// enough that its greedy actions change with the observation, and a normaliser.
+learning::Policy random_policy(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> n(0.f, 1.f);
+  learning::Policy p;
+  p.task = "tick_tack";
+  p.action_space = learning::ActionSpace::Discrete;
+  p.observation_size = 12;
+  p.discrete_branches = {3, 3};
+  p.policy_network.layer_sizes = {12, 16, 6};
+  p.policy_network.parameters.resize(learning::parameter_count({12, 16, 6}));
+  for (float& v : p.policy_network.parameters) v = n(rng);
+  p.value_network.layer_sizes = {12, 1};
+  p.value_network.parameters.assign(13, 0.f);
+  p.normalizer.count = 100;
+  for (int i = 0; i < 12; ++i) {
+    // ball x, y around 0 +- 0.1 m; rod lateral +- 0.03 m; angle +- 1 rad
+    const int k = i % 4;
+    p.normalizer.mean.push_back(k == 0 ? -0.075 : 0.0);
+    p.normalizer.var.push_back(k == 0 ? 0.01 : k == 1 ? 0.04 : k == 2 ? 0.001 : 1.0);
+  }
+  return p;
+}
+
+std::vector<std::vector<std::string>> read_csv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> row;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) row.push_back(cell);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+int run(const std::string& args, std::string* output) {
+  FILE* p = popen((bin("foos") + " " + args + " 2>&1").c_str(), "r");
+  char buf[512];
+  while (p && fgets(buf, sizeof buf, p)) *output += buf;
+  const int status = p ? pclose(p) : -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class Agent : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::fresh_test_folder("agent", 1500);
+    policy_ = dir_ + "/tick_tack.pb";
+    learning::save_policy(policy_, random_policy(7));
+  }
+  std::string log(const std::string& name) const { return dir_ + "/" + name + ".log"; }
+  void plays_tick_tack(const std::string& side);
+  std::string dir_, policy_;
+};
+
+// The test's view of the bus: home midfield positions of every table state, the agent's rod
+// commands, and a writer for table states of its own.
+struct Bus {
+  explicit Bus(int side = 0) : side(side) {}
+  int side;
+  bus::Participant p{"test"};
+  std::mutex mutex;
+  std::vector<std::pair<double, double>> midfield;  // lateral, angle
+  std::vector<msg::TableState> states;
+  std::vector<msg::RodCommands> commands;
+  std::map<std::string, msg::Diagnostics> diagnostics;
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader{
+      p, bus::kTableStateTopic, [this](msg::TableState&& m) {
+        std::lock_guard l(mutex);
+        if (m.table_id() != "t1") return;
+        const auto& rod = m.rods()[side * 4 + 2];
+        midfield.emplace_back(rod.lateral().position(), rod.rotary().position());
+        states.push_back(std::move(m));
+      }};
+  bus::Reader<msg::RodCommands, msg::RodCommandsPubSubType> command_reader{
+      p, bus::rod_command_topic(side), [this](msg::RodCommands&& m) {
+        std::lock_guard l(mutex);
+        commands.push_back(std::move(m));
+      }};
+  bus::Reader<msg::Diagnostics, msg::DiagnosticsPubSubType> diag_reader{
+      p, bus::kDiagnosticsTopic, [this](msg::Diagnostics&& m) {
+        std::lock_guard l(mutex);
+        diagnostics[m.process()] = std::move(m);
+      }};
+};
+
+void Agent::plays_tick_tack(const std::string& side) {
+  const int s = side == "home" ? 0 : 1;
+  Bus b(s);
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "lockstep", "--duration-s", "3",
+                    "--wait-agents", "1", "--wait-readers", "2"},
+                   log("sim-" + side));
+  ChildProcess control({bin("foos-control"), "--table-id", "t1", "--side", side},
+                       log("control-" + side));
+  ChildProcess agent(
+      {bin("foos-agent"), "--table-id", "t1", "--side", side, "--policy", policy_,
+       "--reset-episodes", "--episode-s", "1", "--log-actions", dir_ + "/actions-" + side + ".csv"},
+      log("agent-" + side));
+  ASSERT_EQ(sim.wait(60s), 0) << sim.output() << agent.output();
+  agent.kill(SIGINT);
+  control.kill(SIGINT);
+  EXPECT_EQ(agent.wait(), 0) << agent.output();
+  EXPECT_EQ(control.wait(), 0) << control.output();
+  const std::string out = agent.output();
+  EXPECT_NE(out.find("stopped after"), std::string::npos) << out;
+
+  // Its decisions, as logged: PolicyRunner's on the same observations.
+  const auto rows = read_csv(dir_ + "/actions-" + side + ".csv");
+  ASSERT_GT(rows.size(), 100u) << out;  // 3 s of 20 ms decisions, less the resets
+  ASSERT_EQ(rows[0].size(), 2u + 12u + 2u);
+  learning::PolicyRunner runner(random_policy(7));
+  int moving = 0, side_frame = 0;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    std::vector<float> obs;
+    for (int i = 0; i < 12; ++i) obs.push_back(std::strtof(rows[r][2 + i].c_str(), nullptr));
+    const learning::Action a = runner.act(obs);
+    ASSERT_EQ(a.discrete, std::vector<int>({std::stoi(rows[r][14]), std::stoi(rows[r][15])}))
+        << "row " << r;
+    moving += a.discrete[0] != 1;
+    // In the side frame the ball is in front of or behind the own midfield, at x = -0.075,
+    // on either side.
+    side_frame += std::abs(obs[8] + 0.075f) < 0.06f;
+  }
+  EXPECT_GT(side_frame, static_cast<int>(rows.size()) / 2);
+  EXPECT_GT(moving, 10);
+
+  std::lock_guard l(b.mutex);
+  // Its commands arrived, one per decision tick, for the midfield only.
+  ASSERT_GT(b.commands.size(), 100u);
+  for (const auto& c : b.commands) {
+    EXPECT_EQ(c.agent_id(), "foos-agent." + side);
+    ASSERT_EQ(c.rods().size(), 1u);
+    EXPECT_EQ(c.rods()[0].role(), 2);
+  }
+  // The rod moved, and the resets put the ball along it (within a figure's reach of the side's
+  // midfield, x = -0.075 home, +0.075 away).
+  double lo = 1e9, hi = -1e9, alo = 1e9, ahi = -1e9;
+  for (const auto& [lateral, angle] : b.midfield) {
+    lo = std::min(lo, lateral), hi = std::max(hi, lateral);
+    alo = std::min(alo, angle), ahi = std::max(ahi, angle);
+  }
+  EXPECT_GT(hi - lo, 0.01) << lo << " " << hi;
+  EXPECT_GT(ahi - alo, 0.3) << alo << " " << ahi;
+  int near_rod = 0;
+  for (const auto& st : b.states)
+    near_rod += st.ball().in_play() && std::abs(st.ball().x_m() - (s == 0 ? -0.075 : 0.075)) < 0.06;
+  EXPECT_GT(near_rod, 50);
+  EXPECT_NE(sim.output().find("reset by foos-agent." + side), std::string::npos) << sim.output();
+}
+
+TEST_F(Agent, PlaysTickTackInLockstepWithThePolicyRunnersDecisions) {
+  plays_tick_tack("home");
+}
+
+// The same policy on the away side: it sees and commands its side frame.
+TEST_F(Agent, PlaysTheAwaySideInItsSideFrame) {
+  plays_tick_tack("away");
+}
+
+TEST_F(Agent, TableStateWithNanIsDroppedCountedAndAnsweredWithHold) {
+  Bus b;
+  bus::Writer<msg::TableState, msg::TableStatePubSubType> states(b.p, bus::kTableStateTopic);
+  ChildProcess agent({bin("foos-agent"), "--table-id", "t1", "--side", "home", "--policy", policy_},
+                     log("agent_nan"));
+  ASSERT_TRUE(states.wait_for_readers(2, 10000ms)) << agent.output();  // the agent and ours
+  ASSERT_TRUE(b.command_reader.wait_for_writers(1, 10000ms)) << agent.output();
+  msg::TableState m;
+  m.table_id("t1");
+  m.ball().x_m(-0.05);
+  m.ball().in_play(true);
+  for (uint64_t tick = 0; tick < 20; tick += 2) {
+    m.tick(tick);
+    m.time_s(tick * 0.01);
+    m.rods()[2].lateral().position(tick == 10 ? std::nan("") : 0.0);
+    states.write(m);
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::lock_guard l(b.mutex);
+        return b.commands.size() >= 10;
+      },
+      5s))
+      << agent.output();
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::lock_guard l(b.mutex);
+        auto it = b.diagnostics.find("foos-agent.home");
+        return it != b.diagnostics.end() && it->second.dropped() == 1;
+      },
+      5s))
+      << agent.output();
+  {
+    std::lock_guard l(b.mutex);
+    for (const auto& c : b.commands) {
+      if (c.tick() == 10) {
+        EXPECT_EQ(c.rods()[0].mode(), 0) << "the NaN tick must be a hold";
+      }
+    }
+  }
+  EXPECT_TRUE(agent.running());
+  agent.kill(SIGINT);
+  EXPECT_EQ(agent.wait(), 0);
+  EXPECT_NE(agent.output().find("home.midfield not finite"), std::string::npos) << agent.output();
+}
+
+TEST_F(Agent, BadPolicyFileEndsItWithTheFilesName) {
+  const std::string bad = dir_ + "/corrupt.pb";
+  std::ofstream(bad) << "FOOSPOL1 and then nonsense";
+  ChildProcess corrupt({bin("foos-agent"), "--side", "home", "--policy", bad}, log("corrupt"));
+  EXPECT_EQ(corrupt.wait(), 2) << corrupt.output();
+  EXPECT_NE(corrupt.output().find(bad), std::string::npos) << corrupt.output();
+  const std::string missing = dir_ + "/missing.pb";
+  ChildProcess none({bin("foos-agent"), "--side", "away", "--policy", missing}, log("missing"));
+  EXPECT_EQ(none.wait(), 2) << none.output();
+  EXPECT_NE(none.output().find(missing), std::string::npos) << none.output();
+}
+
+// deploy/clusters/agent-tick-tack.yaml as `foos up` runs it: the recording holds the agent's
+// commands and the rod they moved.
+TEST_F(Agent, ClusterFileRunsThePolicy) {
+  ChildProcess cluster(
+      {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-tick-tack.yaml",
+       "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy_, "--set",
+       "DURATION_S=2", "--set", "EPISODE_S=1"},
+      log("up"));
+  ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
+  recording::RecordingReader reader(dir_ + "/agent-tick-tack-t.rec");
+  int commands = 0;
+  double lo = 1e9, hi = -1e9;
+  for (recording::pb::Sample s; reader.next(s);) {
+    const auto p = recording::payload_of(s);
+    if (!p) continue;
+    if (const auto* c = std::get_if<msg::RodCommands>(&*p); c && c->agent_id() == "foos-agent.home")
+      ++commands;
+    if (const auto* t = std::get_if<msg::TableState>(&*p)) {
+      lo = std::min(lo, t->rods()[2].lateral().position());
+      hi = std::max(hi, t->rods()[2].lateral().position());
+    }
+  }
+  EXPECT_GT(commands, 50) << cluster.output();
+  EXPECT_GT(hi - lo, 0.01) << cluster.output();
+}
+
+TEST_F(Agent, EvalReportsReturnsAndMetricsDeterministically) {
+  std::string out;
+  ASSERT_EQ(run("eval " + policy_ + " --episodes 6 --seed 3 --csv " + dir_ + "/a.csv", &out), 0)
+      << out;
+  EXPECT_NE(out.find("return: mean"), std::string::npos) << out;
+  EXPECT_NE(out.find("tick_tacks: mean"), std::string::npos) << out;
+  const auto a = read_csv(dir_ + "/a.csv");
+  ASSERT_EQ(a.size(), 7u);
+  EXPECT_EQ(a[0], std::vector<std::string>({"episode", "seed", "return", "length", "tick_tacks"}));
+  EXPECT_EQ(a[1][1], "3");
+  // The same episodes on two threads.
+  out.clear();
+  ASSERT_EQ(
+      run("eval " + policy_ + " --episodes 6 --seed 3 --threads 2 --csv " + dir_ + "/b.csv", &out),
+      0)
+      << out;
+  EXPECT_EQ(read_csv(dir_ + "/b.csv"), a);
+  // Stochastic actions: reproducible for a seed.
+  out.clear();
+  ASSERT_EQ(run("eval " + policy_ + " --episodes 3 --stochastic --csv " + dir_ + "/c.csv", &out),
+            0);
+  out.clear();
+  ASSERT_EQ(run("eval " + policy_ + " --episodes 3 --stochastic --csv " + dir_ + "/d.csv", &out),
+            0);
+  EXPECT_EQ(read_csv(dir_ + "/c.csv"), read_csv(dir_ + "/d.csv"));
+}
+
+TEST_F(Agent, EvalRefusesABadPolicyFileAndAnotherTask) {
+  std::string out;
+  const std::string bad = dir_ + "/corrupt.pb";
+  std::ofstream(bad) << "FOOSPOL1 and then nonsense";
+  EXPECT_EQ(run("eval " + bad + " --episodes 1", &out), 2) << out;
+  EXPECT_NE(out.find(bad), std::string::npos) << out;
+  out.clear();
+  EXPECT_EQ(run("eval " + dir_ + "/missing.pb --episodes 1", &out), 2) << out;
+  EXPECT_NE(out.find("missing.pb"), std::string::npos) << out;
+  out.clear();
+  EXPECT_EQ(run("eval " + policy_ + " --episodes 1 --task dribble", &out), 2) << out;
+  EXPECT_NE(out.find("tick_tack"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace foos
