@@ -14,6 +14,7 @@ add_executable(foos
   eval_command.cpp
   plot.cpp
   plot_command.cpp
+  task_command.cpp
 )
 target_link_libraries(foos PRIVATE foos_scenario foos_launcher CLI11::CLI11)
 target_compile_definitions(foos PRIVATE FOOS_VERSION="${PROJECT_VERSION}")
@@ -21,3 +22,9 @@ target_link_libraries(foos PRIVATE foos_recording foos_service foos_vision foos_
 set_target_properties(foos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_sources(foos PRIVATE starkick_command.cpp)
 target_link_libraries(foos PRIVATE foos_starkick)
+# foos demo record and foos teleop (Star-Kick demonstrations), a library so tests reach them.
+find_package(OpenCV REQUIRED COMPONENTS highgui)
+add_library(foos_demo STATIC demo_command.cpp teleop_command.cpp)
+target_include_directories(foos_demo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(foos_demo PUBLIC foos_service foos_starkick CLI11::CLI11 opencv_highgui)
+target_link_libraries(foos PRIVATE foos_demo)

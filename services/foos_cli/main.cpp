@@ -5,12 +5,15 @@
 #include <vector>
 
 #include "command.h"
+#include "demo_command.h"
 #include "eval_command.h"
 #include "plot_command.h"
 #include "render_command.h"
 #include "replay_command.h"
 #include "scenario_command.h"
+#include "task_command.h"
 #include "starkick_command.h"
+#include "teleop_command.h"
 #include "train_command.h"
 #include "up_command.h"
 #include "vision_calibrate_command.h"
@@ -32,8 +35,11 @@ int main(int argc, char** argv) {
       add_render_command(foos),
       add_train_command(foos),
       add_starkick_command(foos),
+      add_demo_command(foos),
+      add_teleop_command(foos),
       add_eval_command(foos),
       add_plot_command(foos),
+      add_task_command(foos),
       add_vision_calibrate_command(*vision),
       add_vision_track_command(*vision),
   };

@@ -28,9 +28,11 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 // A colour-blind-friendly palette (Okabe and Ito), BGR.
-const cv::Scalar kColours[] = {{178, 114, 0},  {0, 94, 213},  {115, 158, 0}, {167, 121, 204},
+const cv::Scalar kColours[] = {{178, 114, 0},  {0, 94, 213},   {115, 158, 0}, {167, 121, 204},
                                {233, 180, 86}, {66, 228, 240}, {0, 0, 0}};
-cv::Scalar colour(size_t i) { return kColours[i % (sizeof kColours / sizeof kColours[0])]; }
+cv::Scalar colour(size_t i) {
+  return kColours[i % (sizeof kColours / sizeof kColours[0])];
+}
 
 // "Nice" tick spacing for a range (1, 2 or 5 times a power of ten).
 double tick_step(double span, int target) {
@@ -207,8 +209,8 @@ void lines(const std::string& png, const std::vector<Series>& series, const Axes
   for (size_t k = 0; k < drawn.size(); ++k) {
     const Series& s = drawn[k];
     for (size_t i = 1; i < s.x.size(); ++i)
-      cv::line(f.img, {f.px(s.x[i - 1]), f.py(s.y[i - 1])}, {f.px(s.x[i]), f.py(s.y[i])},
-               colour(k), 2, cv::LINE_AA);
+      cv::line(f.img, {f.px(s.x[i - 1]), f.py(s.y[i - 1])}, {f.px(s.x[i]), f.py(s.y[i])}, colour(k),
+               2, cv::LINE_AA);
     if (s.x.size() == 1) cv::circle(f.img, {f.px(s.x[0]), f.py(s.y[0])}, 3, colour(k), -1);
     labels.push_back(s.label);
   }
@@ -229,7 +231,8 @@ void distribution(const std::string& png, const std::vector<Series>& series, con
   std::vector<std::vector<double>> share(series.size(), std::vector<double>(bins, 0));
   double top = 0;
   for (size_t k = 0; k < series.size(); ++k) {
-    for (double v : series[k].y) share[k][std::min(bins - 1, static_cast<int>((v - lo) / bin))] += 1;
+    for (double v : series[k].y)
+      share[k][std::min(bins - 1, static_cast<int>((v - lo) / bin))] += 1;
     for (double& c : share[k]) {
       c /= std::max<size_t>(1, series[k].y.size());
       top = std::max(top, c);
@@ -243,8 +246,8 @@ void distribution(const std::string& png, const std::vector<Series>& series, con
     for (int b = 0; b < bins; ++b) {
       if (share[k][b] <= 0) continue;
       const double x = lo + b * bin + width * (k + 0.5);
-      cv::rectangle(f.img, {f.px(x), f.py(share[k][b])}, {f.px(x + width) - 1, f.py(0)},
-                    colour(k), cv::FILLED);
+      cv::rectangle(f.img, {f.px(x), f.py(share[k][b])}, {f.px(x + width) - 1, f.py(0)}, colour(k),
+                    cv::FILLED);
     }
     const std::vector<double>& y = series[k].y;
     const double mean = y.empty() ? 0 : std::accumulate(y.begin(), y.end(), 0.0) / y.size();
@@ -288,8 +291,8 @@ void bars(const std::string& png, const std::vector<std::string>& categories,
     labels.push_back(series[k].label);
   }
   for (size_t c = 0; c < categories.size(); ++c)
-    text(f.img, categories[c],
-         {f.px(c + 0.5) - text_width(categories[c], 0.45) / 2, f.py(y0) + 22}, 0.45);
+    text(f.img, categories[c], {f.px(c + 0.5) - text_width(categories[c], 0.45) / 2, f.py(y0) + 22},
+         0.45);
   f.legend(labels);
   f.save(png);
 }

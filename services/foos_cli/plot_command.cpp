@@ -86,8 +86,7 @@ Command add_plot_command(CLI::App& foos) {
       ->required()
       ->check(CLI::IsMember({"lines", "dist", "bars"}));
   c.app->add_option("out", o->out, "the PNG to write")->required();
-  c.app->add_option("--series", o->series, "FILE.csv[:LABEL[:COLUMN]], one per series")
-      ->required();
+  c.app->add_option("--series", o->series, "FILE.csv[:LABEL[:COLUMN]], one per series")->required();
   c.app->add_option("--x", o->x, "x column (lines)");
   c.app->add_option("--y", o->y, "y column, unless a series names its own");
   c.app->add_option("--category", o->category, "category column (bars)");

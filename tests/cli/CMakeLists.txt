@@ -3,3 +3,8 @@ target_link_libraries(test_plot_command PRIVATE GTest::gtest_main ${OpenCV_LIBS}
 target_include_directories(test_plot_command SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_plot_command PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 gtest_discover_tests(test_plot_command DISCOVERY_TIMEOUT 30)
+
+add_executable(test_task_command test_task_command.cpp)
+target_link_libraries(test_task_command PRIVATE GTest::gtest_main)
+target_compile_definitions(test_task_command PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+gtest_discover_tests(test_task_command DISCOVERY_TIMEOUT 30)

@@ -67,8 +67,7 @@ TEST_F(PlotCommand, RefusesAMissingColumnABadCellAndAMissingFile) {
   EXPECT_EQ(run("lines " + dir_ + "/x.png --series " + dir_ + "/b.csv --y mean_return", &out), 2);
   EXPECT_NE(out.find("data row 3: \"x\" is not a number"), std::string::npos) << out;
   out.clear();
-  EXPECT_EQ(run("dist " + dir_ + "/x.png --series " + dir_ + "/none.csv --y mean_return", &out),
-            2);
+  EXPECT_EQ(run("dist " + dir_ + "/x.png --series " + dir_ + "/none.csv --y mean_return", &out), 2);
   EXPECT_NE(out.find("none.csv: cannot read"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(dir_ + "/x.png"));
 }
