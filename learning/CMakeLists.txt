@@ -7,6 +7,7 @@ add_library(foos_learning STATIC
   src/hyperparameters.cpp
   src/checkpoint.cpp
   src/observation.cpp
+  src/rod_task.cpp
   src/tick_tack.cpp
   src/shaping.cpp
   src/dribble.cpp

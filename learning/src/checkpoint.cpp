@@ -169,66 +169,10 @@ AdamState from_pb(const pb::AdamState& a) {
   return AdamState{to_vector<float>(a.m()), to_vector<float>(a.v()), a.step()};
 }
 
-// ---- framing ----
-
-std::string frame(std::string_view magic, const google::protobuf::MessageLite& message) {
-  std::string payload;
-  if (!message.SerializeToString(&payload)) throw CheckpointError("cannot serialise the message");
-  std::string out(magic);
-  put_le(out, payload.size(), 8);
-  put_le(out, crc32(payload), 4);
-  out += payload;
-  return out;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open: " + errno_text());
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) fail(path, "cannot read: " + errno_text());
-  return bytes;
-}
-
 std::string describe_magic(std::string_view m) {
   std::string s;
   for (char c : m) s += (c >= 32 && c < 127) ? c : '?';
   return "'" + s + "'";
-}
-
-// Returns the payload of a file whose magic is one of `accepted`, and which magic it was.
-std::pair<std::string_view, std::string_view> unframe(const std::string& path,
-                                                      std::string_view bytes,
-                                                      std::vector<std::string_view> accepted,
-                                                      const std::string& kind) {
-  if (bytes.size() < kHeaderSize)
-    fail(path, "truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the " +
-                   std::to_string(kHeaderSize) + "-byte header of a " + kind + " file");
-  const std::string_view magic = bytes.substr(0, kMagicSize);
-  std::string_view found;
-  for (std::string_view a : accepted)
-    if (magic == a) found = a;
-  if (found.empty()) {
-    for (std::string_view a : accepted)
-      if (magic.substr(0, kMagicSize - 1) == a.substr(0, kMagicSize - 1))
-        fail(path, "file format " + describe_magic(magic) + " is not supported (this build reads " +
-                       describe_magic(a) + ")");
-    std::string expected;
-    for (std::string_view a : accepted)
-      expected += (expected.empty() ? "" : " or ") + describe_magic(a);
-    fail(path, "not a " + kind + " file: it starts with " + describe_magic(magic) + ", expected " +
-                   expected);
-  }
-  const uint64_t length = get_le(bytes.substr(kMagicSize, 8), 8);
-  const uint32_t crc = static_cast<uint32_t>(get_le(bytes.substr(kMagicSize + 8, 4), 4));
-  const std::string_view payload = bytes.substr(kHeaderSize);
-  if (payload.size() < length)
-    fail(path, "truncated: the header announces " + std::to_string(length) +
-                   " bytes of payload, the file holds " + std::to_string(payload.size()));
-  if (payload.size() > length)
-    fail(path, "corrupted: " + std::to_string(payload.size() - length) +
-                   " unexpected bytes after the payload");
-  if (crc32(payload) != crc) fail(path, "corrupted: the payload's CRC-32 does not match");
-  return {found, payload};
 }
 
 template <typename Message>
@@ -269,16 +213,68 @@ std::string check_network(const NetworkParameters& n, int inputs, int outputs,
 
 void save(const std::string& path, std::string_view magic,
           const google::protobuf::MessageLite& message) {
-  std::string bytes;
-  try {
-    bytes = frame(magic, message);
-  } catch (const CheckpointError& e) {
-    fail(path, e.what());
-  }
-  write_file_atomically(path, bytes);
+  std::string payload;
+  if (!message.SerializeToString(&payload)) fail(path, "cannot serialise the message");
+  write_file_atomically(path, frame(magic, payload));
 }
 
 }  // namespace
+
+// ---- framing ----
+
+std::string frame(std::string_view magic, std::string_view payload) {
+  if (magic.size() != kMagicSize)
+    throw std::invalid_argument("frame: the magic must be 8 bytes, got " +
+                                std::to_string(magic.size()));
+  std::string out(magic);
+  put_le(out, payload.size(), 8);
+  put_le(out, crc32(payload), 4);
+  out += payload;
+  return out;
+}
+
+std::string read_file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open: " + errno_text());
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) fail(path, "cannot read: " + errno_text());
+  return bytes;
+}
+
+std::string_view unframe(const std::string& path, std::string_view bytes,
+                         const std::vector<std::string_view>& accepted, const std::string& kind,
+                         std::string_view* found_magic) {
+  if (bytes.size() < kHeaderSize)
+    fail(path, "truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the " +
+                   std::to_string(kHeaderSize) + "-byte header of a " + kind + " file");
+  const std::string_view magic = bytes.substr(0, kMagicSize);
+  std::string_view found;
+  for (std::string_view a : accepted)
+    if (magic == a) found = a;
+  if (found.empty()) {
+    for (std::string_view a : accepted)
+      if (magic.substr(0, kMagicSize - 1) == a.substr(0, kMagicSize - 1))
+        fail(path, "file format " + describe_magic(magic) + " is not supported (this build reads " +
+                       describe_magic(a) + ")");
+    std::string expected;
+    for (std::string_view a : accepted)
+      expected += (expected.empty() ? "" : " or ") + describe_magic(a);
+    fail(path, "not a " + kind + " file: it starts with " + describe_magic(magic) + ", expected " +
+                   expected);
+  }
+  const uint64_t length = get_le(bytes.substr(kMagicSize, 8), 8);
+  const uint32_t crc = static_cast<uint32_t>(get_le(bytes.substr(kMagicSize + 8, 4), 4));
+  const std::string_view payload = bytes.substr(kHeaderSize);
+  if (payload.size() < length)
+    fail(path, "truncated: the header announces " + std::to_string(length) +
+                   " bytes of payload, the file holds " + std::to_string(payload.size()));
+  if (payload.size() > length)
+    fail(path, "corrupted: " + std::to_string(payload.size() - length) +
+                   " unexpected bytes after the payload");
+  if (crc32(payload) != crc) fail(path, "corrupted: the payload's CRC-32 does not match");
+  if (found_magic) *found_magic = found;
+  return payload;
+}
 
 size_t parameter_count(const std::vector<int>& layer_sizes) {
   size_t n = 0;
@@ -363,8 +359,10 @@ void save_checkpoint(const std::string& path, const Checkpoint& c) {
 }
 
 Policy load_policy(const std::string& path) {
-  const std::string bytes = read_file(path);
-  auto [magic, payload] = unframe(path, bytes, {kPolicyMagic, kCheckpointMagic}, "Foos policy");
+  const std::string bytes = read_file_bytes(path);
+  std::string_view magic;
+  const std::string_view payload =
+      unframe(path, bytes, {kPolicyMagic, kCheckpointMagic}, "Foos policy", &magic);
   Policy policy;
   if (magic == kPolicyMagic) {
     pb::Policy message;
@@ -380,8 +378,8 @@ Policy load_policy(const std::string& path) {
 }
 
 Checkpoint load_checkpoint(const std::string& path) {
-  const std::string bytes = read_file(path);
-  auto payload = unframe(path, bytes, {kCheckpointMagic}, "Foos checkpoint").second;
+  const std::string bytes = read_file_bytes(path);
+  const std::string_view payload = unframe(path, bytes, {kCheckpointMagic}, "Foos checkpoint");
   pb::Checkpoint message;
   parse(path, payload, &message);
   if (message.format_version() != kPolicyFormatVersion)

@@ -9,21 +9,14 @@
 namespace foos::learning {
 
 DribbleTask::DribbleTask(const sim2d::TableModel& model, const Config& config)
-    : model_(model),
+    : RodTask("DribbleTask", model, config.side, config.action_space, config.max_steps,
+              config.decision_steps, {control::Role::Midfield},
+              ObservationLayout{{ObservedRod{false, control::Role::Midfield}}, kPairs}),
       config_(config),
       rod_(sim2d::rod_of(config.side, sim2d::Role::Midfield)),
       figures_(model_.rods[rod_].figure_count),
       lesson_(config.lesson),
-      active_lesson_(config.lesson),
-      state_(sim2d::initial_state(model_)),
-      controller_(task_controller_config(model_, rod_)),
-      motors_(sim2d::hold_all()),
-      history_(ObservationLayout{{ObservedRod{false, control::Role::Midfield}}, kPairs}),
-      movement_(config.action_space, 1) {
-  if (config.side != 0 && config.side != 1)
-    throw std::invalid_argument("DribbleTask: side must be 0 (home) or 1 (away)");
-  if (config.max_steps < 1 || config.decision_steps < 1)
-    throw std::invalid_argument("DribbleTask: max_steps and decision_steps must be >= 1");
+      active_lesson_(config.lesson) {
   if (figures_ != kPairs + 1)
     throw std::invalid_argument("DribbleTask: the midfield rod must have 5 figures");
   if (config.retarget_delay_s < 0)
@@ -85,23 +78,9 @@ void DribbleTask::reset(uint64_t seed) {
   for (int p = 0; p < kPairs; ++p)
     if (f0 != p && f0 != p + 1) pairs.push_back(p);
   set_target(pairs[std::uniform_int_distribution<size_t>(0, pairs.size() - 1)(rng_)]);
-  controller_ = control::RodController(task_controller_config(model_, rod_));
-  motors_ = sim2d::hold_all();
   last_figure_ = -1;
-  steps_ = tick_tacks_ = target_tick_tacks_ = dribbles_ = target_changes_ = 0;
-  restart_history();
-}
-
-void DribbleTask::restart_history() {
-  const control::PlayerView view = control::view_of(model_, state_, config_.side);
-  history_.restart(view);
-  const control::RodView& r = view.own[static_cast<int>(control::Role::Midfield)];
-  movement_.reset({r.lateral_m / model_.rods[rod_].travel_m}, {r.angle_rad});
-}
-
-void DribbleTask::observe(float* out) const {
-  const std::vector<float> extra = extra_inputs();
-  history_.write(out, extra.data());
+  tick_tacks_ = target_tick_tacks_ = dribbles_ = target_changes_ = 0;
+  start_episode();
 }
 
 double DribbleTask::contact_reward(int figure) {
@@ -125,35 +104,16 @@ double DribbleTask::contact_reward(int figure) {
 }
 
 StepResult DribbleTask::step(const Action& action) {
-  const control::RodCommand side_command = rod_command_of(config_.action_space, action, 0, 1);
-  StepResult result;
-  if (config_.reward_shaping) result.reward += movement_(action);
-  controller_.set_command(control::command_to_table_frame(config_.side, side_command),
-                          state_.time_s);
-  for (int i = 0; i < config_.decision_steps; ++i) {
-    const sim2d::RodState& r = state_.rods[rod_];
-    const control::RodOutput out =
-        controller_.update({state_.time_s, r.lateral.position, r.rotary.position});
-    motors_[rod_] = {to_motor_command(out.lateral), to_motor_command(out.rotary)};
-    events_.clear();
-    sim2d::step(model_, state_, motors_, &events_);
-    for (const sim2d::Event& e : events_)
-      if (e.type == sim2d::EventType::Touch && e.rod == rod_)
-        result.reward += contact_reward(side_figure(e.figure));
-    if (retarget_at_s_ >= 0 && state_.time_s >= retarget_at_s_) {
-      set_target(draw_target_away_from(target_));
-      ++target_changes_;
-    }
-    const double dx = std::abs(state_.ball.x_m - model_.rods[rod_].x_m);
-    if (!state_.ball.in_play || dx > model_.reach_x_m + config_.reach_margin_m) {
-      result.terminal = true;
-      break;
-    }
-  }
-  ++steps_;
-  history_.push(control::view_of(model_, state_, config_.side));
-  if (!result.terminal && steps_ >= config_.max_steps) result.truncated = true;
-  return result;
+  return decide_on_rod(action, config_.reward_shaping, rod_, config_.reach_margin_m,
+                       [this](double& reward) {
+                         for (const sim2d::Event& e : events())
+                           if (e.type == sim2d::EventType::Touch && e.rod == rod_)
+                             reward += contact_reward(side_figure(e.figure));
+                         if (retarget_at_s_ >= 0 && state_.time_s >= retarget_at_s_) {
+                           set_target(draw_target_away_from(target_));
+                           ++target_changes_;
+                         }
+                       });
 }
 
 }  // namespace foos::learning

@@ -119,28 +119,20 @@ std::string ForwardPassTask::diagram() {
 }
 
 ForwardPassTask::ForwardPassTask(const sim2d::TableModel& model, const Config& config)
-    : model_(model),
+    : RodTask("ForwardPassTask", model, config.side, config.action_space, config.max_steps,
+              config.decision_steps, {control::Role::Midfield, control::Role::Attack},
+              ObservationLayout{{ObservedRod{false, control::Role::Midfield},
+                                 ObservedRod{false, control::Role::Attack},
+                                 ObservedRod{true, control::Role::Midfield}},
+                                0}),
       config_(config),
       passer_(sim2d::rod_of(config.side, sim2d::Role::Midfield)),
       receiver_(sim2d::rod_of(config.side, sim2d::Role::Attack)),
       opponent_(sim2d::rod_of(1 - config.side, sim2d::Role::Midfield)),
+      opponent_driven_(drive(opponent_)),
       lesson_(config.lesson),
       active_lesson_(config.lesson),
-      state_(sim2d::initial_state(model_)),
-      opponent_geometry_(control::player_geometry(model_, 1 - config.side)),
-      passer_controller_(task_controller_config(model_, passer_)),
-      receiver_controller_(task_controller_config(model_, receiver_)),
-      opponent_controller_(task_controller_config(model_, opponent_)),
-      motors_(sim2d::hold_all()),
-      history_(ObservationLayout{
-          {ObservedRod{false, control::Role::Midfield}, ObservedRod{false, control::Role::Attack},
-           ObservedRod{true, control::Role::Midfield}},
-          0}),
-      movement_(config.action_space, 2) {
-  if (config.side != 0 && config.side != 1)
-    throw std::invalid_argument("ForwardPassTask: side must be 0 (home) or 1 (away)");
-  if (config.max_steps < 1 || config.decision_steps < 1)
-    throw std::invalid_argument("ForwardPassTask: max_steps and decision_steps must be >= 1");
+      opponent_geometry_(control::player_geometry(model_, 1 - config.side)) {
   if (!(config.catch_hold_s > 0) || !(config.dead_time_s > 0) || config.dead_speed_mps < 0)
     throw std::invalid_argument(
         "ForwardPassTask: catch_hold_s and dead_time_s must be > 0, dead_speed_mps >= 0");
@@ -200,7 +192,7 @@ void ForwardPassTask::place_opponent(double lateral_fraction, double angle_rad) 
   sim2d::place_rod(model_, state_, opponent_,
                    sim2d::rod_value_to_table_frame(opp_side, lateral_fraction * travel),
                    sim2d::rod_value_to_table_frame(opp_side, angle_rad));
-  opponent_controller_ = control::RodController(task_controller_config(model_, opponent_));
+  reset_controller(opponent_driven_);
 }
 
 void ForwardPassTask::set_fixed_opponent(double lateral_fraction, double angle_rad) {
@@ -263,27 +255,14 @@ void ForwardPassTask::reset(uint64_t seed) {
       place_opponent(policy_->start_lateral(), 0.0);
     }
   }
-  passer_controller_ = control::RodController(task_controller_config(model_, passer_));
-  receiver_controller_ = control::RodController(task_controller_config(model_, receiver_));
-  motors_ = sim2d::hold_all();
   fsm_ = State::Start;
   received_at_s_ = 0;
   slow_since_s_ = -1;
-  steps_ = passes_ = 0;
+  passes_ = 0;
   passer_lateral_sum_ = passer_angular_sum_ = receiver_lateral_sum_ = receiver_angular_sum_ = 0;
   physics_steps_ = after_catch_steps_ = 0;
   ball_after_catch_sum_ = 0;
-  restart_history();
-}
-
-void ForwardPassTask::restart_history() {
-  const control::PlayerView view = control::view_of(model_, state_, config_.side);
-  history_.restart(view);
-  const control::RodView& p = view.own[static_cast<int>(control::Role::Midfield)];
-  const control::RodView& r = view.own[static_cast<int>(control::Role::Attack)];
-  movement_.reset(
-      {p.lateral_m / model_.rods[passer_].travel_m, r.lateral_m / model_.rods[receiver_].travel_m},
-      {p.angle_rad, r.angle_rad});
+  start_episode();  // fresh controllers, the opponent's too: as place_opponent left it
 }
 
 void ForwardPassTask::set_pass_state(State s) {
@@ -304,40 +283,26 @@ bool ForwardPassTask::fire(Signal signal, double& reward) {
 }
 
 StepResult ForwardPassTask::step(const Action& action) {
-  const control::RodCommand passer_command = rod_command_of(config_.action_space, action, 0, 2);
-  const control::RodCommand receiver_command = rod_command_of(config_.action_space, action, 1, 2);
+  const std::vector<control::RodCommand> commands = side_commands(action);  // passer, receiver
   StepResult result;
   if (terminal(fsm_)) {  // stepped past its end: nothing more happens
     result.terminal = fsm_ != State::Timeout;
     result.truncated = fsm_ == State::Timeout;
     return result;
   }
-  if (config_.reward_shaping) result.reward += movement_(action);
+  result.reward += start_decision(commands, action, config_.reward_shaping);
   const int opp_side = 1 - config_.side;
-  passer_controller_.set_command(control::command_to_table_frame(config_.side, passer_command),
-                                 state_.time_s);
-  receiver_controller_.set_command(control::command_to_table_frame(config_.side, receiver_command),
-                                   state_.time_s);
   // The opponent decides on the same 50 Hz beat and view as foos-opponent does.
-  opponent_controller_.set_command(
-      control::command_to_table_frame(opp_side,
-                                      policy_->decide(control::view_of(model_, state_, opp_side))),
-      state_.time_s);
+  controller(opponent_driven_)
+      .set_command(control::command_to_table_frame(
+                       opp_side, policy_->decide(control::view_of(model_, state_, opp_side))),
+                   state_.time_s);
 
   const double passer_x = side_x(model_.rods[passer_].x_m);
   const double receiver_x = side_x(model_.rods[receiver_].x_m);
   const double reach = model_.reach_x_m + config_.reach_margin_m;
   for (int i = 0; i < config_.decision_steps && !terminal(fsm_); ++i) {
-    for (auto [rod, controller] :
-         {std::pair{passer_, &passer_controller_}, std::pair{receiver_, &receiver_controller_},
-          std::pair{opponent_, &opponent_controller_}}) {
-      const sim2d::RodState& r = state_.rods[rod];
-      const control::RodOutput out =
-          controller->update({state_.time_s, r.lateral.position, r.rotary.position});
-      motors_[rod] = {to_motor_command(out.lateral), to_motor_command(out.rotary)};
-    }
-    events_.clear();
-    sim2d::step(model_, state_, motors_, &events_);
+    physics_step();
     ++physics_steps_;
     passer_lateral_sum_ += std::abs(state_.rods[passer_].lateral.velocity);
     passer_angular_sum_ += std::abs(state_.rods[passer_].rotary.velocity);
@@ -347,7 +312,7 @@ StepResult ForwardPassTask::step(const Action& action) {
     // What the physics shows, then the first signal the machine has a transition for.
     const sim2d::BallState& b = state_.ball;
     bool opponent_touch = false;
-    for (const sim2d::Event& e : events_)
+    for (const sim2d::Event& e : events())
       if (e.type == sim2d::EventType::Touch && e.rod == opponent_) opponent_touch = true;
     const double x = side_x(b.x_m);
     const bool at_receiver = b.in_play && std::abs(x - receiver_x) <= reach;
@@ -390,8 +355,7 @@ StepResult ForwardPassTask::step(const Action& action) {
       if (present && fire(s, result.reward)) break;
     }
   }
-  ++steps_;
-  history_.push(control::view_of(model_, state_, config_.side));
+  const bool step_limit = end_decision();
   // Shaping: the ball's stillness while the receiver holds it (and in the step that caught it).
   if (fsm_ == State::Received || fsm_ == State::Caught) {
     const double speed = std::hypot(state_.ball.vx_mps, state_.ball.vy_mps);
@@ -399,7 +363,7 @@ StepResult ForwardPassTask::step(const Action& action) {
     ++after_catch_steps_;
     if (config_.reward_shaping) result.reward += stillness_reward(speed);
   }
-  if (!terminal(fsm_) && steps_ >= config_.max_steps) fire(Signal::StepLimit, result.reward);
+  if (!terminal(fsm_) && step_limit) fire(Signal::StepLimit, result.reward);
   result.terminal = terminal(fsm_) && fsm_ != State::Timeout;
   result.truncated = fsm_ == State::Timeout;
   return result;

@@ -7,32 +7,32 @@
 
 namespace foos::learning {
 
+namespace {
+
+// T's Config with what every task takes from hp (side, action space, shaping), then `more`.
+template <class T, class More>
+std::unique_ptr<Task> make(const Hyperparameters& hp, const sim2d::TableModel& model, int side,
+                           More more) {
+  typename T::Config c;
+  c.side = side;
+  c.action_space = hp.action_space;
+  c.reward_shaping = hp.reward_shaping;
+  more(c);
+  return std::make_unique<T>(model, c);
+}
+
+}  // namespace
+
 std::unique_ptr<Task> make_task(const Hyperparameters& hp, const sim2d::TableModel& model,
                                 int side) {
-  if (hp.task == "tick_tack") {
-    TickTackTask::Config c;
-    c.side = side;
-    c.action_space = hp.action_space;
-    c.reward_shaping = hp.reward_shaping;
-    return std::make_unique<TickTackTask>(model, c);
-  }
-  if (hp.task == "dribble") {
-    DribbleTask::Config c;
-    c.side = side;
-    c.action_space = hp.action_space;
-    c.reward_shaping = hp.reward_shaping;
-    c.lesson = hp.lesson;
-    return std::make_unique<DribbleTask>(model, c);
-  }
-  if (hp.task == "forward_pass") {
-    ForwardPassTask::Config c;
-    c.side = side;
-    c.action_space = hp.action_space;
-    c.reward_shaping = hp.reward_shaping;
-    c.opponent = hp.opponent;
-    c.lesson = hp.lesson;
-    return std::make_unique<ForwardPassTask>(model, c);
-  }
+  if (hp.task == "tick_tack") return make<TickTackTask>(hp, model, side, [](auto&) {});
+  if (hp.task == "dribble")
+    return make<DribbleTask>(hp, model, side, [&](auto& c) { c.lesson = hp.lesson; });
+  if (hp.task == "forward_pass")
+    return make<ForwardPassTask>(hp, model, side, [&](auto& c) {
+      c.opponent = hp.opponent;
+      c.lesson = hp.lesson;
+    });
   throw std::invalid_argument("make_task: no task named \"" + hp.task + "\" is built yet");
 }
 

@@ -17,7 +17,6 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <sstream>
 
 #include "foos/bus/bus.h"
@@ -26,6 +25,7 @@
 #include "foos/learning/policy_runner.h"
 #include "foos/learning/task_factory.h"
 #include "foos/service/convert.h"
+#include "foos/service/player_input.h"
 #include "foos/service/service.h"
 
 using namespace foos;
@@ -85,8 +85,8 @@ class Agent {
         command_writer_(participant_, bus::rod_command_topic(side_)),
         control_writer_(participant_, bus::kSimControlTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
-        state_reader_(participant_, bus::kTableStateTopic,
-                      [this](msg::TableState&& m) { on_state(m); }) {
+        input_(participant_, o.common, o.ball, o.ball_wait_s, mutex_,
+               [this](const msg::TableState& m) { decide(m); }) {
     check_policy_fits_task();
     if (!o.extra.empty() && static_cast<int>(o.extra.size()) != task_->layout().extra)
       throw ConfigFailure("--extra: the task " + task_->name() + " takes " +
@@ -108,9 +108,6 @@ class Agent {
       for (int i = 0; i < 2 * runner_.rods(); ++i) actions_log_ << ",action" << i;
       actions_log_ << "\n";
     }
-    if (o.ball == "vision")
-      ball_reader_.emplace(participant_, bus::kBallTopic,
-                           [this](msg::BallEstimate&& m) { on_ball(m); });
   }
 
   int run() {
@@ -120,7 +117,7 @@ class Agent {
     service::log(name_, "playing " + o_.policy + " (" + runner_.policy().task + ", " +
                             learning::to_string(runner_.action_space()) + ", " +
                             (o_.stochastic ? "stochastic" : "greedy") + ") on " + rods + " from " +
-                            (o_.ball == "vision" ? "the vision's ball estimate" : "the true ball") +
+                            "the " + input_.ball_name() +
                             (o_.reset_episodes ? ", resetting episodes" : ""));
     auto last_announce = std::chrono::steady_clock::now() - std::chrono::seconds(10);
     auto last_diag = std::chrono::steady_clock::now();
@@ -142,24 +139,19 @@ class Agent {
             service::diagnostics(o_.common.table_id, name_, last_time_s_, drops_, 0));
         last_diag = now;
       }
-      if (waiting_ && now - waiting_since_ > std::chrono::duration<double>(o_.ball_wait_s)) {
-        ++ball_waits_timed_out_;
-        decide(*waiting_);
-      }
+      input_.poll(now);
     }
     msg::SimControl bye = registration();
     bye.kind(1);
     control_writer_.write(bye);
     std::lock_guard lock(mutex_);
-    stopped_ = true;
+    input_.stop();
     diagnostics_writer_.write(
         service::diagnostics(o_.common.table_id, name_, last_time_s_, drops_, 0));
     service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions, " +
                             std::to_string(drops_.dropped_count()) + " dropped, " +
                             std::to_string(episodes_) + " episodes reset" +
-                            (o_.ball == "vision" ? ", " + std::to_string(ball_waits_timed_out_) +
-                                                       " without their tick's ball estimate"
-                                                 : std::string()));
+                            input_.waits_timed_out());
     return 0;
   }
 
@@ -203,33 +195,9 @@ class Agent {
                           std::to_string(roles_.size()));
   }
 
-  void on_state(const msg::TableState& m) {
-    if (m.table_id() != o_.common.table_id) return;  // another table's
-    if (m.tick() % o_.common.decision_ticks != 0) return;
-    std::lock_guard lock(mutex_);
-    if (stopped_) return;
-    if (o_.ball == "vision" && !(ball_ && ball_->tick() == m.tick())) {
-      if (!ball_ || ball_->tick() != 0) {
-        waiting_ = m;
-        waiting_since_ = std::chrono::steady_clock::now();
-        return;
-      }
-    }
-    decide(m);
-  }
-
-  void on_ball(const msg::BallEstimate& b) {
-    if (b.table_id() != o_.common.table_id) return;
-    std::lock_guard lock(mutex_);
-    if (stopped_) return;
-    ball_ = b;
-    if (waiting_ && waiting_->tick() == b.tick()) decide(*waiting_);
-  }
-
   // mutex_ held. Always answers the tick (hold when nothing else), so that a lockstep control
   // is never left waiting for this agent.
   void decide(const msg::TableState& m) {
-    waiting_.reset();
     drops_.received();
     last_time_s_ = m.time_s();
     std::vector<control::RodCommand> commands(roles_.size(), control::RodCommand{});
@@ -241,18 +209,10 @@ class Agent {
       return publish(m.tick(), commands);
     }
     sim2d::TableState state = service::from_msg(model_, m);
-    if (o_.ball == "vision") {
-      if (ball_ && !ball_->lost() && std::isfinite(ball_->x_m()) && std::isfinite(ball_->y_m())) {
-        state.ball.x_m = ball_->x_m();
-        state.ball.y_m = ball_->y_m();
-        state.ball.vx_mps = ball_->vx_mps();
-        state.ball.vy_mps = ball_->vy_mps();
-        state.ball.in_play = true;
-        state.ball.pinned_by = -1;
-      } else {
-        state.ball.in_play = false;
-      }
-    }
+    const msg::BallEstimate* ball = input_.seen_ball();
+    if (ball && !(std::isfinite(ball->x_m()) && std::isfinite(ball->y_m())))
+      ball = nullptr;  // an estimate without a place is no ball
+    input_.use_ball(state, ball);
     const control::PlayerView view = control::view_of(model_, state, side_);
     if (o_.reset_episodes && episode_over(view, m.time_s())) {
       reset_table(m.tick(), m.time_s());
@@ -377,14 +337,8 @@ class Agent {
   bool episode_started_ = false;
   double episode_start_s_ = 0, last_time_s_ = 0;
   uint64_t decisions_ = 0, episodes_ = 0;
-  bool stopped_ = false;
-  std::optional<msg::BallEstimate> ball_;
-  std::optional<msg::TableState> waiting_;
-  std::chrono::steady_clock::time_point waiting_since_;
-  uint64_t ball_waits_timed_out_ = 0;
   // Last: no callback runs before the rest exists or after it is gone.
-  bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader_;
-  std::optional<bus::Reader<msg::BallEstimate, msg::BallEstimatePubSubType>> ball_reader_;
+  service::PlayerInput input_;
 };
 
 }  // namespace
@@ -393,18 +347,10 @@ int main(int argc, char** argv) {
   CLI::App app{"foos-agent: a trained policy playing on DDS"};
   Options o;
   service::add_common_options(app, o.common);
-  app.add_option("--side", o.side, "home or away")
-      ->check(CLI::IsMember({"home", "away"}))
-      ->required();
+  service::add_side_option(app, o.side);
   app.add_option("--policy", o.policy, "policy file (foos train's policy.pb, learning/policies/)")
       ->required();
-  app.add_option("--ball", o.ball, "truth (table_state) or vision (the tracker's foos/ball)")
-      ->check(CLI::IsMember({"truth", "vision"}))
-      ->capture_default_str();
-  app.add_option("--ball-wait-s", o.ball_wait_s,
-                 "with --ball vision, how long a decision waits for its tick's estimate")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  service::add_ball_options(app, o.ball, o.ball_wait_s);
   app.add_flag("--stochastic", o.stochastic, "sample the actions (default: the most likely)");
   app.add_option("--policy-seed", o.policy_seed, "seed of the sampled actions")
       ->capture_default_str();

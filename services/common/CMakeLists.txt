@@ -1,4 +1,5 @@
-# Shared by the services: options, model loading, drop counting, topic <-> domain conversion.
-add_library(foos_service STATIC src/service.cpp src/convert.cpp)
+# Shared by the services: options, model loading, drop counting, topic <-> domain conversion,
+# the players' input (table_state and the ball estimate).
+add_library(foos_service STATIC src/service.cpp src/convert.cpp src/player_input.cpp)
 target_include_directories(foos_service PUBLIC include)
 target_link_libraries(foos_service PUBLIC foos_bus foos_sim2d foos_control CLI11::CLI11)

@@ -258,9 +258,7 @@ int main(int argc, char** argv) {
   CLI::App app{"foos-control: one side's rod control on DDS"};
   Options o;
   service::add_common_options(app, o.common);
-  app.add_option("--side", o.side, "home or away")
-      ->check(CLI::IsMember({"home", "away"}))
-      ->required();
+  service::add_side_option(app, o.side);
   app.add_option("--control", o.control_file,
                  "YAML file with a control: map (PID gains, limits, watchdog)");
   app.add_option("--player-timeout-s", o.player_timeout_s, "wall time a lockstep player may take")

@@ -29,6 +29,7 @@ struct StarKickOptions {
   std::string write_demo;  // write the synthesised demonstration here and exit
   bool quiet = false;
   bool no_learning = false;
+  int evaluate = 100;  // trials at fixed parameters after each session (0: none)
 };
 
 struct Series {
@@ -151,6 +152,7 @@ int run_starkick(const StarKickOptions& o) {
   }
   if (o.trials < 1) throw std::invalid_argument("--trials: must be >= 1");
   if (o.seeds < 1) throw std::invalid_argument("--seeds: must be >= 1");
+  if (o.evaluate < 0) throw std::invalid_argument("--evaluate: must be >= 0");
   if (!o.resume.empty() && o.seeds != 1)
     throw std::invalid_argument("--resume: continues one session, so --seeds must be 1");
   const starkick::Demonstration demo = o.demo.empty() ? starkick::synthesise_human_slide_kick()
@@ -163,6 +165,15 @@ int run_starkick(const StarKickOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
 
   std::vector<std::vector<double>> rewards, locks, d_lat, d_ang;
+  // Per seed: lock rate and reward at the session's first parameters and at the learned ones.
+  std::vector<std::vector<double>> evaluation;
+  std::ofstream eval_csv;
+  if (o.evaluate > 0 && config.learn) {
+    eval_csv.open(o.out + "/evaluation.csv");
+    if (!eval_csv) throw std::runtime_error(o.out + "/evaluation.csv: cannot write");
+    eval_csv << "seed,angle_error_rad,x_error_m,a_w0_rad,x_w0_m,lock_rate0,reward0,a_w_rad,x_w_m,"
+                "lock_rate,reward\n";
+  }
   std::vector<starkick::TrialRecord> first_kick, late_kick;  // seed S only: Fig. 12
   for (int k = 0; k < o.seeds; ++k) {
     const uint64_t seed = o.seed + k;
@@ -194,6 +205,31 @@ int run_starkick(const StarKickOptions& o) {
       }
     }
     starkick::save_learned_state(dir + "/learned.pb", e.learned());
+    if (eval_csv.is_open()) {
+      // Fixed parameters, no learning, on passes of the same table the session did not see.
+      starkick::ExperimentConfig frozen = config;
+      frozen.learn = false;
+      frozen.pass_stream = 1;
+      auto evaluate = [&](const std::optional<starkick::LearnedState>& from) {
+        starkick::Experiment x(frozen, demo, seed, from);
+        double locked = 0, reward = 0;
+        for (int i = 0; i < o.evaluate; ++i) {
+          const starkick::TrialRecord r = x.run_trial();
+          locked += r.lock.outcome == starkick::LockOutcome::Locked;
+          reward += r.reward;
+        }
+        return std::vector<double>{x.lock_learner().a_w(), x.lock_learner().x_w(),
+                                   locked / o.evaluate, reward / o.evaluate};
+      };
+      const std::vector<double> first = evaluate(resume), learned = evaluate(e.learned());
+      char line[320];
+      std::snprintf(line, sizeof line, "%llu,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%.4f,%.3f,%.3f",
+                    static_cast<unsigned long long>(seed), f.angle_offset_rad, f.x_offset_m,
+                    first[0], first[1], first[2], first[3], learned[0], learned[1], learned[2],
+                    learned[3]);
+      eval_csv << line << '\n';
+      evaluation.push_back({first[2], first[3], learned[2], learned[3]});
+    }
     rewards.push_back(rew);
     locks.push_back(lck);
     d_lat.push_back(dl);
@@ -311,6 +347,20 @@ int run_starkick(const StarKickOptions& o) {
         "%.2f\n",
         window_mean(d_lat, 0, 10), kicks, window_mean(d_lat, kicks - 10, kicks),
         window_mean(d_ang, 0, 10), window_mean(d_ang, kicks - 10, kicks));
+  if (!evaluation.empty()) {
+    std::vector<double> m(4), sd(4);  // over the seeds
+    for (size_t c = 0; c < 4; ++c) {
+      double s = 0, ss = 0;
+      for (const auto& row : evaluation) s += row[c], ss += row[c] * row[c];
+      const double k = static_cast<double>(evaluation.size());
+      m[c] = s / k;
+      sd[c] = k > 1 ? std::sqrt(std::max(0.0, (ss - k * m[c] * m[c]) / (k - 1))) : 0;
+    }
+    std::printf(
+        "fixed parameters, %d fresh passes per seed: lock rate %.2f +- %.2f at the first "
+        "(a_w, x_w), %.2f +- %.2f at the learned; reward %.2f -> %.2f (%s/evaluation.csv)\n",
+        o.evaluate, m[0], sd[0], m[2], sd[2], m[1], m[3], o.out.c_str());
+  }
   std::printf("wrote %s/summary.csv and the plots %s/starkick_*.png\n", o.out.c_str(),
               o.out.c_str());
   return kExitOk;
@@ -333,6 +383,9 @@ Command add_starkick_command(CLI::App& foos) {
   app->add_flag("--quiet", o->quiet, "no line per seed");
   app->add_flag("--no-learning", o->no_learning,
                 "baseline: keep the initial lock guess and the demonstration's primitives");
+  app->add_option("--evaluate", o->evaluate,
+                  "after each session, this many trials at the first and at the learned lock "
+                  "parameters, no learning, fresh passes (default 100; 0: none)");
   return {app, [o] {
             try {
               return run_starkick(*o);

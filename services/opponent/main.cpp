@@ -5,12 +5,12 @@
 // vision it also waits (up to --ball-wait-s) for the estimate of the same tick.
 #include <memory>
 #include <mutex>
-#include <optional>
 
 #include "foos/bus/bus.h"
 #include "foos/control/players_classic.h"
 #include "foos/control/policy_paper.h"
 #include "foos/service/convert.h"
+#include "foos/service/player_input.h"
 #include "foos/service/service.h"
 
 using namespace foos;
@@ -53,18 +53,14 @@ class Opponent {
         participant_(name_, o.common.dds_profile),
         command_writer_(participant_, bus::rod_command_topic(side_)),
         control_writer_(participant_, bus::kSimControlTopic),
-        // Decides on the reader's own thread: one thread hand-off less on lockstep's critical path.
-        state_reader_(participant_, bus::kTableStateTopic,
-                      [this](msg::TableState&& m) { on_state(m); }) {
+        input_(participant_, o.common, o.ball, o.ball_wait_s, mutex_,
+               [this](const msg::TableState& m) { decide(m); }) {
     player_->reset(o.player_seed);
-    if (o.ball == "vision")
-      ball_reader_.emplace(participant_, bus::kBallTopic,
-                           [this](msg::BallEstimate&& m) { on_ball(m); });
   }
 
   int run() {
-    service::log(name_, "playing " + player_->name() + " for " + o_.side + " on the " +
-                            (o_.ball == "vision" ? "vision's ball estimate" : "true ball"));
+    service::log(
+        name_, "playing " + player_->name() + " for " + o_.side + " on the " + input_.ball_name());
     // Announces every 2 s for late controls; a state left waiting for its ball estimate is
     // decided on the latest one after ball_wait_s.
     // Also at once when a sim_control reader matches: a registration written before the
@@ -79,67 +75,23 @@ class Opponent {
         last_announce = std::chrono::steady_clock::now();
       }
       std::lock_guard lock(mutex_);
-      if (waiting_ && std::chrono::steady_clock::now() - waiting_since_ >
-                          std::chrono::duration<double>(o_.ball_wait_s)) {
-        ++ball_waits_timed_out_;
-        decide(*waiting_);
-      }
+      input_.poll(std::chrono::steady_clock::now());
     }
     msg::SimControl bye = registration();
     bye.kind(1);
     control_writer_.write(bye);
     std::lock_guard lock(mutex_);
-    stopped_ = true;  // the reader lives on until destruction: nothing more is published
+    input_.stop();  // the reader lives on until destruction: nothing more is published
     service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions" +
-                            (o_.ball == "vision" ? ", " + std::to_string(ball_waits_timed_out_) +
-                                                       " without their tick's ball estimate"
-                                                 : std::string()));
+                            input_.waits_timed_out());
     return 0;
   }
 
  private:
-  void on_state(const msg::TableState& m) {
-    if (m.table_id() != o_.common.table_id) return;  // another table's
-    if (m.tick() % o_.common.decision_ticks != 0) return;
-    std::lock_guard lock(mutex_);
-    if (stopped_) return;
-    if (o_.ball == "vision" && !(ball_ && ball_->tick() == m.tick())) {
-      // The tracker's estimate of this tick is still on its way (or there is none: a real
-      // camera's have tick 0, and then the latest is used at once).
-      if (!ball_ || ball_->tick() != 0) {
-        waiting_ = m;
-        waiting_since_ = std::chrono::steady_clock::now();
-        return;
-      }
-    }
-    decide(m);
-  }
-
-  void on_ball(const msg::BallEstimate& b) {
-    if (b.table_id() != o_.common.table_id) return;
-    std::lock_guard lock(mutex_);
-    if (stopped_) return;
-    ball_ = b;
-    if (waiting_ && waiting_->tick() == b.tick()) decide(*waiting_);
-  }
-
   // mutex_ held.
   void decide(const msg::TableState& m) {
-    waiting_.reset();
     sim2d::TableState state = service::from_msg(model_, m);
-    if (o_.ball == "vision") {
-      // Only the ball changes: the players' code is the same on truth and on vision.
-      if (ball_ && !ball_->lost()) {
-        state.ball.x_m = ball_->x_m();
-        state.ball.y_m = ball_->y_m();
-        state.ball.vx_mps = ball_->vx_mps();
-        state.ball.vy_mps = ball_->vy_mps();
-        state.ball.in_play = true;
-        state.ball.pinned_by = -1;  // a camera does not tell who holds it
-      } else {
-        state.ball.in_play = false;  // not seen: as if there were no ball
-      }
-    }
+    input_.use_ball(state, input_.seen_ball());
     const auto commands = player_->decide(control::view_of(model_, state, side_));
     msg::RodCommands out;
     out.table_id(o_.common.table_id);
@@ -167,13 +119,8 @@ class Opponent {
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
   std::mutex mutex_;
   uint64_t decisions_ = 0;
-  bool stopped_ = false;
-  std::optional<msg::BallEstimate> ball_;   // the latest estimate
-  std::optional<msg::TableState> waiting_;  // a decision tick waiting for its estimate
-  std::chrono::steady_clock::time_point waiting_since_;
-  uint64_t ball_waits_timed_out_ = 0;
-  bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader_;
-  std::optional<bus::Reader<msg::BallEstimate, msg::BallEstimatePubSubType>> ball_reader_;
+  // Last: no callback runs before the rest exists or after it is gone.
+  service::PlayerInput input_;
 };
 
 }  // namespace
@@ -182,9 +129,7 @@ int main(int argc, char** argv) {
   CLI::App app{"foos-opponent: a rule-based player on DDS"};
   Options o;
   service::add_common_options(app, o.common);
-  app.add_option("--side", o.side, "home or away")
-      ->check(CLI::IsMember({"home", "away"}))
-      ->required();
+  service::add_side_option(app, o.side);
   app.add_option("--player", o.player, "classic, oscillating, tracking, biased_random or deceptive")
       ->check(CLI::IsMember({"classic", "oscillating", "tracking", "biased_random", "deceptive"}))
       ->capture_default_str();
@@ -196,12 +141,6 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--player-seed", o.player_seed, "seed of the player's own randomness")
       ->capture_default_str();
-  app.add_option("--ball", o.ball, "truth (table_state) or vision (the tracker's foos/ball)")
-      ->check(CLI::IsMember({"truth", "vision"}))
-      ->capture_default_str();
-  app.add_option("--ball-wait-s", o.ball_wait_s,
-                 "with --ball vision, how long a decision waits for its tick's estimate")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  service::add_ball_options(app, o.ball, o.ball_wait_s);
   return service::run_service("foos-opponent", argc, argv, app, [&] { return Opponent(o).run(); });
 }

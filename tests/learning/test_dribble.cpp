@@ -243,14 +243,15 @@ TEST(Shaping, TheTermsHaveThePapersValues) {
 }
 
 // Shaping changes the reward only: the same seed and actions give the same physics, and the
-// rewards differ by exactly the movement penalty.
-TEST(Dribble, ShapingAddsTheMovementPenaltyPerDecision) {
-  DribbleTask::Config plain_config, shaped_config;
+// rewards differ by exactly the movement penalty (of T's one rod, discrete actions).
+template <class T>
+void expect_shaping_adds_the_movement_penalty(unsigned seed) {
+  typename T::Config plain_config, shaped_config;
   shaped_config.reward_shaping = true;
-  DribbleTask plain(model(), plain_config), shaped(model(), shaped_config);
-  plain.reset(31);
-  shaped.reset(31);
-  std::mt19937 rng(31);
+  T plain(model(), plain_config), shaped(model(), shaped_config);
+  plain.reset(seed);
+  shaped.reset(seed);
+  std::mt19937 rng(seed);
   for (int i = 0; i < 100; ++i) {
     const Action a{{int(rng() % 3), int(rng() % 3)}, {}};
     const double expected = (a.discrete[0] != 1 ? -9e-4 : 0) + (a.discrete[1] != 1 ? -1.5e-3 : 0);
@@ -258,6 +259,10 @@ TEST(Dribble, ShapingAddsTheMovementPenaltyPerDecision) {
     EXPECT_NEAR(s.reward - p.reward, expected, 1e-12);
     if (p.terminal || p.truncated) break;
   }
+}
+
+TEST(Dribble, ShapingAddsTheMovementPenaltyPerDecision) {
+  expect_shaping_adds_the_movement_penalty<DribbleTask>(31);
 }
 
 }  // namespace
@@ -268,19 +273,7 @@ namespace {
 
 // The switch works for tick-tacking as well: the same physics, rewards lower by the penalty.
 TEST(Shaping, TickTackPaysTheMovementPenaltyWhenSwitchedOn) {
-  TickTackTask::Config plain_config, shaped_config;
-  shaped_config.reward_shaping = true;
-  TickTackTask plain(model(), plain_config), shaped(model(), shaped_config);
-  plain.reset(32);
-  shaped.reset(32);
-  std::mt19937 rng(32);
-  for (int i = 0; i < 100; ++i) {
-    const Action a{{int(rng() % 3), int(rng() % 3)}, {}};
-    const double expected = (a.discrete[0] != 1 ? -9e-4 : 0) + (a.discrete[1] != 1 ? -1.5e-3 : 0);
-    const StepResult p = plain.step(a), s = shaped.step(a);
-    EXPECT_NEAR(s.reward - p.reward, expected, 1e-12);
-    if (p.terminal || p.truncated) break;
-  }
+  expect_shaping_adds_the_movement_penalty<TickTackTask>(32);
 }
 
 }  // namespace

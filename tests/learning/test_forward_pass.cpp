@@ -346,7 +346,9 @@ void random_returns(int episodes, bool check) {
     ::testing::Test::RecordProperty(key + "_mean_metrics", summary);
     std::printf("%s: mean return %.3f over %d episodes, %d non-zero; %s\n", key.c_str(),
                 sum / episodes, episodes, nonzero, summary.c_str());
-    if (check) EXPECT_GT(nonzero, 0) << key;
+    if (check) {
+      EXPECT_GT(nonzero, 0) << key;
+    }
   }
 }
 

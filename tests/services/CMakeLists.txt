@@ -25,3 +25,17 @@ target_compile_definitions(test_agent PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/
                                               FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml")
 gtest_discover_tests(test_agent DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 180 LABELS services)
+
+add_executable(test_starkick_service test_starkick_service.cpp)
+target_link_libraries(test_starkick_service PRIVATE foos_service foos_starkick GTest::gtest_main)
+target_compile_definitions(test_starkick_service PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                                                         FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                         FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml")
+gtest_discover_tests(test_starkick_service DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240 LABELS services)
+
+add_executable(test_demo_teleop test_demo_teleop.cpp)
+target_link_libraries(test_demo_teleop PRIVATE foos_demo GTest::gtest_main)
+target_compile_definitions(test_demo_teleop PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                                                    FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                    FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml")
+gtest_discover_tests(test_demo_teleop DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS services)

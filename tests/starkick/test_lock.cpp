@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "foos/starkick/experiment.h"
 
@@ -158,6 +159,49 @@ TEST(LockOnTheRig, InitialGuessLocksAMediumPassOnAnErrorFreeFigure) {
   EXPECT_TRUE(t.turned);
   EXPECT_EQ(t.feedback.outcome, LockOutcome::Locked);
   EXPECT_TRUE(t.truly_pinned);  // the classification agrees with the simulator
+}
+
+TEST(LockOnTheRig, AFirmPassIsTooFastAtTheInitialGuessAndLocksWhenTheFigureTurnsLater) {
+  // The paper's "too fast": a 1.05 m/s pass meets the foot coming down in front of it at the
+  // initial guess and bounces off; waiting a little higher and turning later (x_w 65 mm) the
+  // foot lands on the ball instead. Ten trials each, with the drives' non-repeatability.
+  RigConfig rc;
+  rc.angle_error_range_rad = rc.x_error_range_m = 0;
+  TableRig rig(rc, 1);
+  const auto [a0, x0] = initial_lock_guess(rig.model());
+  int too_fast_at_guess = 0, locked_later = 0;
+  for (int k = 0; k < 10; ++k) {
+    too_fast_at_guess +=
+        run_lock(rig, LockActionConfig{}, a0, x0, 1.05).feedback.outcome == LockOutcome::TooFast;
+    locked_later += run_lock(rig, LockActionConfig{}, 1.10, 0.065, 1.05).feedback.outcome ==
+                    LockOutcome::Locked;
+  }
+  EXPECT_GE(too_fast_at_guess, 9);
+  EXPECT_GE(locked_later, 7);
+}
+
+TEST(Repeatability, ACommandStartsWithinTheDrawnDelayAndTheRodStopsNearItsTarget) {
+  RigConfig rc;
+  TableRig rig(rc, 3);
+  control::RodCommand turn;
+  turn.mode = control::Mode::Primitives;
+  turn.rotary_primitives.steps = {{0.0, -0.5}};
+  turn.rotary_primitives.end_s = 0.05;
+  double first = 1, last = 0, lateral_sd = 0;
+  for (int k = 0; k < 40; ++k) {
+    rig.reset(0.0, 1.0);
+    lateral_sd += std::pow(rig.feedback().lateral_m, 2) / 40;
+    const double t0 = rig.time_s(), a0 = rig.feedback().angle_rad;
+    ASSERT_TRUE(rig.command(turn).ok);
+    while (rig.feedback().angle_rad > a0 - 0.005 && rig.time_s() - t0 < 0.05)
+      rig.run(rig.model().step_s);
+    // The drive's own 10 ms latency and lag come on top of the drawn delay.
+    const double moved_s = rig.time_s() - t0;
+    first = std::min(first, moved_s), last = std::max(last, moved_s);
+  }
+  EXPECT_GT(last - first, 0.0025);  // the drawn delay spans 0-4 ms, in 1 ms physics steps
+  EXPECT_LT(last - first, 0.0055);
+  EXPECT_NEAR(std::sqrt(lateral_sd), rc.repeatability.lateral_sigma_m, 0.0004);
 }
 
 TEST(PerFigureErrors, RightWaitingParametersSpreadAsThePaperMeasured) {

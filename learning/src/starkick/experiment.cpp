@@ -33,7 +33,7 @@ Experiment::Experiment(const ExperimentConfig& config, const Demonstration& demo
       rig_(config.rig, seed),
       lock_(make_lock_learner(config, rig_, seed + 1, resume)),
       slide_(make_slide_learner(config, demo, resume)),
-      rng_(seed * 7919 + 17) {}
+      rng_(seed * 7919 + 17 + config.pass_stream * 104729) {}
 
 LearnedState Experiment::learned() const {
   return {lock_.state(), slide_.state(), slide_.demonstration().description};

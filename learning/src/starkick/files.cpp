@@ -1,9 +1,6 @@
 #include "foos/starkick/files.h"
 
-#include <array>
 #include <cmath>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 
 #include "foos/learning/checkpoint.h"
@@ -16,65 +13,33 @@ namespace {
 
 constexpr std::string_view kDemoMagic = "FOOSDEM1";
 constexpr std::string_view kLearnedMagic = "FOOSSKL1";
-constexpr size_t kHeaderSize = 8 + 8 + 4;
-
-uint32_t crc32(std::string_view data) {
-  static const std::array<uint32_t, 256> table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  uint32_t c = 0xFFFFFFFFu;
-  for (unsigned char b : data) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
-
-void put_le(std::string& out, uint64_t v, int bytes) {
-  for (int i = 0; i < bytes; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
-}
-uint64_t get_le(std::string_view in, int bytes) {
-  uint64_t v = 0;
-  for (int i = 0; i < bytes; ++i) v |= uint64_t{static_cast<unsigned char>(in[i])} << (8 * i);
-  return v;
-}
 
 [[noreturn]] void fail(const std::string& path, const std::string& reason) {
   throw StarKickFileError(path + ": " + reason);
 }
 
+// The framing is checkpoint.h's: one format, one reader for every Foos file.
 void write_framed(const std::string& path, std::string_view magic,
                   const google::protobuf::Message& m) {
   std::string payload;
   if (!m.SerializeToString(&payload)) fail(path, "cannot serialise");
-  std::string bytes(magic);
-  put_le(bytes, payload.size(), 8);
-  put_le(bytes, crc32(payload), 4);
-  bytes += payload;
   try {
-    learning::write_file_atomically(path, bytes);
-  } catch (const std::exception& e) {
+    learning::write_file_atomically(path, learning::frame(magic, payload));
+  } catch (const learning::CheckpointError& e) {
     throw StarKickFileError(e.what());
   }
 }
 
 void read_framed(const std::string& path, std::string_view magic, const std::string& kind,
                  google::protobuf::Message* m) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() < kHeaderSize || std::string_view(bytes).substr(0, 8) != magic)
-    fail(path, "not a " + kind + " file (no " + std::string(magic) + " header)");
-  const uint64_t length = get_le(std::string_view(bytes).substr(8), 8);
-  const uint32_t crc = static_cast<uint32_t>(get_le(std::string_view(bytes).substr(16), 4));
-  const std::string_view payload = std::string_view(bytes).substr(kHeaderSize);
-  if (payload.size() != length)
-    fail(path, "truncated or padded: header says " + std::to_string(length) + " bytes, file has " +
-                   std::to_string(payload.size()));
-  if (crc32(payload) != crc) fail(path, "corrupted: CRC-32 of the payload does not match");
+  std::string bytes;
+  std::string_view payload;
+  try {
+    bytes = learning::read_file_bytes(path);
+    payload = learning::unframe(path, bytes, {magic}, kind);
+  } catch (const learning::CheckpointError& e) {
+    throw StarKickFileError(e.what());
+  }
   if (!m->ParseFromArray(payload.data(), static_cast<int>(payload.size())))
     fail(path, "payload is not a valid " + kind + " message");
 }

@@ -30,7 +30,8 @@ TableRig::TableRig(const RigConfig& config, uint64_t seed)
       model_(rig_model(config, seed)),
       state_(sim2d::initial_state(model_)),
       controller_(controller_config(model_, config.rod)),
-      sensor_(config.sensor, model_, seed ^ 0x5eed5eedull) {}
+      sensor_(config.sensor, model_, seed ^ 0x5eed5eedull),
+      rng_(seed * 6364136223846793005ull + 0x0d21e5ull) {}
 
 double TableRig::figure_nominal_y_m() const {
   const sim2d::RodConfig& rc = model_.config.rods[config_.rod];
@@ -41,13 +42,18 @@ void TableRig::reset(double lateral_m, double angle_rad) {
   state_ = sim2d::initial_state(model_);
   for (int rod = 0; rod < sim2d::kRods; ++rod)
     sim2d::place_rod(model_, state_, rod, 0, kRaised_rad);
-  sim2d::place_rod(model_, state_, config_.rod, lateral_m, angle_rad);
+  const RepeatabilityConfig& r = config_.repeatability;
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const double lateral_error = r.lateral_sigma_m * unit(rng_);
+  const double angle_error = r.angle_sigma_rad * unit(rng_);
+  sim2d::place_rod(model_, state_, config_.rod, lateral_m + lateral_error, angle_rad + angle_error);
   sim2d::place_rod(model_, state_, 4, config_.goalie_lateral_m, 0.0);  // away.goalie upright
   controller_ = control::RodController(controller_config(model_, config_.rod));
   control::RodCommand hold;
   controller_.set_command(hold, state_.time_s);
   sensor_.reset();
   next_tick_s_ = state_.time_s;
+  pending_.reset();
 }
 
 void TableRig::pass(double speed_mps, double vy_mps) {
@@ -65,7 +71,12 @@ double TableRig::draw_pass_speed(std::mt19937_64& rng) const {
 }
 
 control::CommandResult TableRig::command(const control::RodCommand& c) {
-  return controller_.set_command(c, state_.time_s);
+  const control::CommandResult ok = control::validate_command(c);
+  if (!ok.ok) return ok;
+  std::uniform_real_distribution<double> delay(0.0, config_.repeatability.command_delay_max_s);
+  pending_ = c;
+  pending_start_s_ = state_.time_s + delay(rng_);
+  return ok;
 }
 
 control::RodFeedback TableRig::feedback() const {
@@ -81,6 +92,10 @@ std::vector<sim2d::Event> TableRig::run(double duration_s, const std::function<b
     if (on_tick && state_.time_s + 1e-9 >= next_tick_s_) {
       next_tick_s_ += config_.decision_period_s;
       if (!on_tick()) break;
+    }
+    if (pending_ && state_.time_s + 1e-9 >= pending_start_s_) {
+      controller_.set_command(*pending_, state_.time_s);
+      pending_.reset();
     }
     const control::RodOutput out = controller_.update(feedback());
     auto axis = [](const control::AxisOutput& a) {

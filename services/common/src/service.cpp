@@ -22,6 +22,12 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->capture_default_str();
 }
 
+void add_side_option(CLI::App& app, std::string& side) {
+  app.add_option("--side", side, "home or away")
+      ->check(CLI::IsMember({"home", "away"}))
+      ->required();
+}
+
 sim2d::TableModel load_model(const CommonOptions& o) {
   const sim2d::TableConfig config = o.table_file.empty() ? sim2d::TableConfig::defaults()
                                                          : sim2d::load_table_config(o.table_file);

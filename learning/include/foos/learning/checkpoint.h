@@ -97,6 +97,21 @@ void save_checkpoint(const std::string& path, const Checkpoint& checkpoint);
 Policy load_policy(const std::string& path);
 Checkpoint load_checkpoint(const std::string& path);
 
+// The framing of every Foos protobuf file (policies, checkpoints, Star-Kick files): an 8-byte
+// magic, the payload's length (uint64 LE) and its CRC-32 (uint32 LE), then the payload.
+// Protobuf alone would accept a file cut at a field boundary as a valid, shorter message; the
+// length and CRC refuse it.
+std::string frame(std::string_view magic, std::string_view payload);
+// The payload of `bytes`, read from `path`, when its magic is one of `accepted` (`found_magic`
+// receives which). Throws CheckpointError naming the path for a short file, a foreign or
+// unsupported magic (`kind` names the expected file, "Foos policy"), a truncated, padded or
+// corrupted payload.
+std::string_view unframe(const std::string& path, std::string_view bytes,
+                         const std::vector<std::string_view>& accepted, const std::string& kind,
+                         std::string_view* found_magic = nullptr);
+// The whole file; throws CheckpointError naming the path when it cannot be opened or read.
+std::string read_file_bytes(const std::string& path);
+
 // Replaces `path` by `bytes` all at once: a temporary file in the same folder, fsync, rename,
 // fsync of the folder. On failure the temporary file is removed and `path` is untouched.
 void write_file_atomically(const std::string& path, std::string_view bytes);

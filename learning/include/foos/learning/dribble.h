@@ -17,7 +17,7 @@ namespace foos::learning {
 // dribble); with shaping, the movement penalty. Ends: the ball leaves the rod's reach or the
 // field; truncated after max_steps (800). Lessons: 0 the pair never changes, 1 it changes once,
 // retarget_delay_s after the first dribble, 2 it changes retarget_delay_s after every dribble.
-class DribbleTask : public Task {
+class DribbleTask : public RodTask {
  public:
   static constexpr int kPairs = 4;  // of the midfield's 5 figures
   static constexpr int kLessons = 3;
@@ -34,12 +34,6 @@ class DribbleTask : public Task {
   DribbleTask(const sim2d::TableModel& model, const Config& config);
 
   std::string name() const override { return "dribble"; }
-  int observation_size() const override { return history_.layout().size(); }
-  int controlled_rods() const override { return 1; }
-  ActionSpace action_space() const override { return config_.action_space; }
-  int side() const override { return config_.side; }
-  ObservationLayout layout() const override { return history_.layout(); }
-  std::vector<control::Role> controlled_roles() const override { return {control::Role::Midfield}; }
   std::vector<float> extra_inputs() const override;
   int lessons() const override { return kLessons; }
   void set_lesson(int lesson) override;
@@ -52,13 +46,7 @@ class DribbleTask : public Task {
   }
   void reset(uint64_t seed) override;
   StepResult step(const Action& action) override;
-  void observe(float* out) const override;
-  const sim2d::TableState& state() const override { return state_; }
-  const sim2d::TableModel& model() const override { return model_; }
 
-  // For hand-built situations.
-  sim2d::TableState& mutable_state() { return state_; }
-  void restart_history();
   // The requested pair (side frame); set_target also clears a pending change.
   int target() const { return target_; }
   void set_target(int pair);
@@ -66,7 +54,6 @@ class DribbleTask : public Task {
   int target_tick_tacks() const { return target_tick_tacks_; }
   int dribbles() const { return dribbles_; }
   int target_changes() const { return target_changes_; }
-  int steps() const { return steps_; }
   // The reward of a contact by side-frame figure `figure` (0..4); updates the counters, the
   // last figure and, after a dribble, schedules the lesson's next target.
   double contact_reward(int figure);
@@ -77,23 +64,16 @@ class DribbleTask : public Task {
   bool in_target(int figure) const { return figure == target_ || figure == target_ + 1; }
   int draw_target_away_from(int pair);
 
-  sim2d::TableModel model_;
   Config config_;
   int rod_;
   int figures_;
   int lesson_;         // asked for by set_lesson
   int active_lesson_;  // played since the last reset
-  sim2d::TableState state_;
-  control::RodController controller_;
-  sim2d::MotorCommands motors_;
-  std::vector<sim2d::Event> events_;
-  PositionHistory history_;
-  MovementPenalty movement_;
   int target_ = 0;
   int last_figure_ = -1;
   bool dribble_pending_ = true;  // the current pair has not been reached yet
   double retarget_at_s_ = -1;    // < 0: no change pending
-  int steps_ = 0, tick_tacks_ = 0, target_tick_tacks_ = 0, dribbles_ = 0, target_changes_ = 0;
+  int tick_tacks_ = 0, target_tick_tacks_ = 0, dribbles_ = 0, target_changes_ = 0;
   std::mt19937_64 rng_;
 };
 

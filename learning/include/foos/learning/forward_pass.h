@@ -20,7 +20,7 @@ namespace foos::learning {
 // receiver. Rewards: the transitions' (transitions()); with shaping also the movement penalty
 // of both rods and, while the receiver holds the ball, the stillness reward. Ends: a terminal
 // state or max_steps (800) decisions (truncated, "timeout").
-class ForwardPassTask : public Task {
+class ForwardPassTask : public RodTask {
  public:
   enum class State { Start, Passed, Received, Caught, Blocked, MissedCatch, Lost, Timeout };
   // What the physics shows, checked after every physics step in this order; the first one with
@@ -76,14 +76,6 @@ class ForwardPassTask : public Task {
   ForwardPassTask(const sim2d::TableModel& model, const Config& config);
 
   std::string name() const override { return "forward_pass"; }
-  int observation_size() const override { return history_.layout().size(); }
-  int controlled_rods() const override { return 2; }
-  ActionSpace action_space() const override { return config_.action_space; }
-  int side() const override { return config_.side; }
-  ObservationLayout layout() const override { return history_.layout(); }
-  std::vector<control::Role> controlled_roles() const override {
-    return {control::Role::Midfield, control::Role::Attack};
-  }
   // Lessons (paper 5.2, its 1-5): 0 no opponent (its figures raised horizontal), 1 a stationary
   // opponent with a figure in the way of the straight pass, 2 a stationary opponent at a random
   // position and angle, 3 the oscillating opponent, 4 Config::opponent.
@@ -94,13 +86,8 @@ class ForwardPassTask : public Task {
   std::vector<double> metrics() const override;
   void reset(uint64_t seed) override;
   StepResult step(const Action& action) override;
-  void observe(float* out) const override { history_.write(out, nullptr); }
-  const sim2d::TableState& state() const override { return state_; }
-  const sim2d::TableModel& model() const override { return model_; }
 
-  // For hand-built situations.
-  sim2d::TableState& mutable_state() { return state_; }
-  void restart_history();
+  // For hand-built situations (with RodTask's mutable_state and restart_history).
   State pass_state() const { return fsm_; }
   void set_pass_state(State s);
   // The opponent rod's policy this episode: "none" (raised), "fixed", or a paper policy's name.
@@ -109,7 +96,6 @@ class ForwardPassTask : public Task {
   // fraction and angle, placed there.
   void set_fixed_opponent(double lateral_fraction, double angle_rad);
   int passes() const { return passes_; }
-  int steps() const { return steps_; }
   int passer_rod() const { return passer_; }
   int receiver_rod() const { return receiver_; }
   int opponent_rod() const { return opponent_; }
@@ -120,24 +106,18 @@ class ForwardPassTask : public Task {
   void place_opponent(double lateral_fraction, double angle_rad);
   double side_x(double table_x) const { return sim2d::side_sign(config_.side) * table_x; }
 
-  sim2d::TableModel model_;
   Config config_;
   int passer_, receiver_, opponent_;
+  int opponent_driven_;  // the opponent rod's index among RodTask's driven rods
   int lesson_, active_lesson_;
   std::vector<control::PaperPolicy> lesson4_;  // the opponents lesson 4 draws from
-  sim2d::TableState state_;
   control::PlayerGeometry opponent_geometry_;
   std::unique_ptr<control::RodPolicy> policy_;
   std::string opponent_name_ = "none";
-  control::RodController passer_controller_, receiver_controller_, opponent_controller_;
-  sim2d::MotorCommands motors_;
-  std::vector<sim2d::Event> events_;
-  PositionHistory history_;
-  MovementPenalty movement_;
   State fsm_ = State::Start;
   double received_at_s_ = 0;
   double slow_since_s_ = -1;  // < 0: the ball is not slow
-  int steps_ = 0, passes_ = 0;
+  int passes_ = 0;
   // metrics: sums over physics steps (rod speeds) and decision steps (ball after the catch)
   double passer_lateral_sum_ = 0, passer_angular_sum_ = 0;
   double receiver_lateral_sum_ = 0, receiver_angular_sum_ = 0;

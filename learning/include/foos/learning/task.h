@@ -64,11 +64,109 @@ class Task {
 control::ControllerConfig task_controller_config(const sim2d::TableModel& model, int rod);
 sim2d::AxisCommand to_motor_command(const control::AxisOutput& output);
 
+// What the tasks on one in-process table share: the table, the agent's side and action space,
+// the controlled rods (and any other rod the task drives) each with its controller, the
+// observation history of the controlled rods' layout, the movement penalty and the decision
+// count. A decision is start_decision, then physics steps (controllers -> motors -> the table's
+// step -> events()), then end_decision.
+class RodTask : public Task {
+ public:
+  int observation_size() const override { return history_.layout().size(); }
+  int controlled_rods() const override { return static_cast<int>(roles_.size()); }
+  ActionSpace action_space() const override { return action_space_; }
+  int side() const override { return side_; }
+  ObservationLayout layout() const override { return history_.layout(); }
+  std::vector<control::Role> controlled_roles() const override { return roles_; }
+  // The layout's frames, then extra_inputs().
+  void observe(float* out) const override;
+  const sim2d::TableState& state() const override { return state_; }
+  const sim2d::TableModel& model() const override { return model_; }
+
+  // For hand-built situations (tests, scenarios): change the state, then restart the
+  // observation history from it.
+  sim2d::TableState& mutable_state() { return state_; }
+  void restart_history();
+  int steps() const { return steps_; }  // decisions in this episode
+
+ protected:
+  // Throws std::invalid_argument, its message starting with `name`, for a side other than 0 and
+  // 1 or max_steps or decision_steps below 1. `roles` are the own rods the actions command.
+  RodTask(const std::string& name, const sim2d::TableModel& model, int side,
+          ActionSpace action_space, int max_steps, int decision_steps,
+          std::vector<control::Role> roles, const ObservationLayout& layout);
+
+  // Drives table rod `rod` too (not one of the controlled ones); its index among the driven
+  // rods, which are first the controlled ones in action order, then these.
+  int drive(int rod);
+  control::RodController& controller(int k) { return driven_[k].controller; }
+  void reset_controller(int k);  // a fresh controller for driven rod k
+  // An episode starts from state_: fresh controllers, motors holding, no decisions yet, the
+  // history restarted.
+  void start_episode();
+
+  // The controlled rods' commands (side frame) of `action`; throws std::invalid_argument for a
+  // malformed one (rod_command_of).
+  std::vector<control::RodCommand> side_commands(const Action& action) const;
+  // A decision starts: the commands to their rods' controllers from now; the movement penalty
+  // of `action` with shaping, else 0.
+  double start_decision(const std::vector<control::RodCommand>& commands, const Action& action,
+                        bool shaping);
+  // One physics step: every driven rod's controller output to its motors, then the table's
+  // step; events() are that step's.
+  void physics_step();
+  const std::vector<sim2d::Event>& events() const { return events_; }
+  // The ball out of play, or farther along x from table rod `rod` than the model's reach plus
+  // margin_m.
+  bool ball_out_of_reach(int rod, double margin_m) const;
+  // A decision ends: counted, its state pushed to the history. Whether it was the episode's
+  // max_steps-th.
+  bool end_decision();
+  // The whole decision of a task played on table rod `rod`: start_decision, then decision_steps
+  // physics steps, each followed by after_step(reward), which adds what the step earned; the
+  // episode ends when the ball leaves the rod's reach (ball_out_of_reach, terminal) or after
+  // max_steps decisions (truncated).
+  template <class AfterStep>
+  StepResult decide_on_rod(const Action& action, bool shaping, int rod, double margin_m,
+                           AfterStep after_step) {
+    StepResult result;
+    result.reward += start_decision(side_commands(action), action, shaping);
+    for (int i = 0; i < decision_steps_; ++i) {
+      physics_step();
+      after_step(result.reward);
+      if (ball_out_of_reach(rod, margin_m)) {
+        result.terminal = true;
+        break;
+      }
+    }
+    result.truncated = end_decision() && !result.terminal;
+    return result;
+  }
+
+  sim2d::TableModel model_;
+  sim2d::TableState state_;
+
+ private:
+  struct Driven {
+    int rod;
+    control::RodController controller;
+  };
+  int side_;
+  ActionSpace action_space_;
+  int max_steps_, decision_steps_;
+  std::vector<control::Role> roles_;
+  std::vector<Driven> driven_;
+  sim2d::MotorCommands motors_;
+  std::vector<sim2d::Event> events_;
+  PositionHistory history_;
+  MovementPenalty movement_;
+  int steps_ = 0;
+};
+
 // Tick-tacking (paper 001, 4.2) on the midfield rod of `side`: the ball is placed anywhere along
 // the rod within reach of a figure, the rod at a random position and angle; +1 per contact with
 // a figure adjacent to the one that touched the ball last; at most 500 decision steps; the
 // episode ends when the ball leaves the rod's reach.
-class TickTackTask : public Task {
+class TickTackTask : public RodTask {
  public:
   struct Config {
     int side = 0;
@@ -83,43 +181,20 @@ class TickTackTask : public Task {
   TickTackTask(const sim2d::TableModel& model, const Config& config);
 
   std::string name() const override { return "tick_tack"; }
-  int observation_size() const override { return history_.layout().size(); }
-  int controlled_rods() const override { return 1; }
-  ActionSpace action_space() const override { return config_.action_space; }
-  int side() const override { return config_.side; }
-  ObservationLayout layout() const override { return history_.layout(); }
-  std::vector<control::Role> controlled_roles() const override { return {control::Role::Midfield}; }
   std::vector<std::string> metric_names() const override { return {"tick_tacks"}; }
   std::vector<double> metrics() const override { return {static_cast<double>(tick_tacks_)}; }
   void reset(uint64_t seed) override;
   StepResult step(const Action& action) override;
-  void observe(float* out) const override;
-  const sim2d::TableState& state() const override { return state_; }
-  const sim2d::TableModel& model() const override { return model_; }
-
-  // For hand-built situations (tests, scenarios): change the state, then restart the
-  // observation history from it.
-  sim2d::TableState& mutable_state() { return state_; }
-  void restart_history();
 
   int tick_tacks() const { return tick_tacks_; }
-  int steps() const { return steps_; }
   // The reward of one contact: +1 when `figure` (index along the rod) is adjacent to the last
   // figure that touched the ball, else 0. Updates the last figure.
   double contact_reward(int figure);
 
  private:
-  sim2d::TableModel model_;
   Config config_;
   int rod_;
-  sim2d::TableState state_;
-  control::RodController controller_;
-  sim2d::MotorCommands motors_;
-  std::vector<sim2d::Event> events_;
-  PositionHistory history_;
-  MovementPenalty movement_;
   int last_figure_ = -1;
-  int steps_ = 0;
   int tick_tacks_ = 0;
   std::mt19937_64 rng_;
 };

@@ -22,6 +22,9 @@ struct ExperimentConfig {
   double kicked_speed_mps = 1.0;     // our figure sent the ball off at least this fast: kicked
   double evaluate_s = 1.2;           // from the slide-kick's start until the outcome counts
   bool learn = true;                 // false: both learners keep their initial guesses (a baseline)
+  // Another stream of passes on the same table (the seed fixes the figure's errors): to
+  // evaluate fixed parameters on passes they were not learned from.
+  uint64_t pass_stream = 0;
 };
 
 struct TrialRecord {

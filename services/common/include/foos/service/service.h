@@ -27,6 +27,8 @@ struct CommonOptions {
   int decision_ticks = 2;  // ticks per agent decision (20 ms, 50 Hz: Star-Kick's cycle)
 };
 void add_common_options(CLI::App& app, CommonOptions& options);
+// --side: home or away, required (a side's control and players).
+void add_side_option(CLI::App& app, std::string& side);
 // The model from the table file (or the default) and seed; a bad file throws ConfigError.
 sim2d::TableModel load_model(const CommonOptions& options);
 

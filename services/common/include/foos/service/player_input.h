@@ -1,0 +1,82 @@
+// What a player on DDS (foos-opponent, foos-agent) decides on: the decision ticks of its
+// table's table_state, with the ball of table_state itself (--ball truth) or of the tracker's
+// foos/ball (--ball vision, as a real table's players have it). With vision a decision tick
+// waits for the estimate of the same tick, up to --ball-wait-s of wall time, and is then decided
+// on the latest one; a real camera's estimates (tick 0) are used at once.
+#pragma once
+
+#include <foos.h>
+#include <foosPubSubTypes.h>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "foos/bus/bus.h"
+#include "foos/service/service.h"
+#include "foos/sim2d/table_state.h"
+
+namespace foos::service {
+
+// --ball (truth or vision) and --ball-wait-s, PlayerInput's `ball` and `ball_wait_s`.
+void add_ball_options(CLI::App& app, std::string& ball, double& ball_wait_s);
+
+class PlayerInput {
+ public:
+  using Clock = std::chrono::steady_clock;
+  // Called with `mutex` held, once per decision tick, in tick order.
+  using Decide = std::function<void(const msg::TableState&)>;
+
+  // Reads table_state (and with ball "vision" foos/ball) on `participant` at once: construct it
+  // last, when everything `decide` uses exists. The readers' callbacks take `mutex`.
+  PlayerInput(bus::Participant& participant, const CommonOptions& common, const std::string& ball,
+              double ball_wait_s, std::mutex& mutex, Decide decide);
+
+  bool vision() const { return vision_; }
+  // "vision's ball estimate" or "true ball", for the logs.
+  const char* ball_name() const { return vision_ ? "vision's ball estimate" : "true ball"; }
+
+  // mutex held. From the main loop: decides a tick that has waited for its estimate for longer
+  // than ball_wait_s, on the latest estimate.
+  void poll(Clock::time_point now);
+  // mutex held. Nothing more is decided (the player has said goodbye).
+  void stop() { stopped_ = true; }
+
+  // mutex held, in `decide`. The latest estimate when it sees the ball, else nullptr (always
+  // nullptr with truth).
+  const msg::BallEstimate* seen_ball() const {
+    return vision_ && ball_ && !ball_->lost() ? &*ball_ : nullptr;
+  }
+  // With vision, the ball of `state` replaced by `seen` (in play, held by nobody: a camera does
+  // not tell who holds it), or out of play when there is none: as if there were no ball. With
+  // truth `state` is left as it is.
+  void use_ball(sim2d::TableState& state, const msg::BallEstimate* seen) const;
+
+  // For the last log line: ", N without their tick's ball estimate" with vision, else empty.
+  std::string waits_timed_out() const;
+
+ private:
+  void on_state(const msg::TableState& m);
+  void on_ball(const msg::BallEstimate& b);
+  void decide_waiting();
+
+  std::string table_id_;
+  int decision_ticks_;
+  bool vision_;
+  std::chrono::duration<double> ball_wait_;
+  std::mutex& mutex_;
+  Decide decide_;
+  bool stopped_ = false;
+  std::optional<msg::BallEstimate> ball_;   // the latest estimate
+  std::optional<msg::TableState> waiting_;  // a decision tick waiting for its estimate
+  Clock::time_point waiting_since_;
+  uint64_t ball_waits_timed_out_ = 0;
+  // Last: no callback runs before the rest exists or after it is gone.
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader_;
+  std::optional<bus::Reader<msg::BallEstimate, msg::BallEstimatePubSubType>> ball_reader_;
+};
+
+}  // namespace foos::service

@@ -1,0 +1,93 @@
+#include "foos/service/player_input.h"
+
+#include <utility>
+
+namespace foos::service {
+
+void add_ball_options(CLI::App& app, std::string& ball, double& ball_wait_s) {
+  app.add_option("--ball", ball, "truth (table_state) or vision (the tracker's foos/ball)")
+      ->check(CLI::IsMember({"truth", "vision"}))
+      ->capture_default_str();
+  app.add_option("--ball-wait-s", ball_wait_s,
+                 "with --ball vision, how long a decision waits for its tick's estimate")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+}
+
+PlayerInput::PlayerInput(bus::Participant& participant, const CommonOptions& common,
+                         const std::string& ball, double ball_wait_s, std::mutex& mutex,
+                         Decide decide)
+    : table_id_(common.table_id),
+      decision_ticks_(common.decision_ticks),
+      vision_(ball == "vision"),
+      ball_wait_(ball_wait_s),
+      mutex_(mutex),
+      decide_(std::move(decide)),
+      // Decides on the reader's own thread: one thread hand-off less on lockstep's critical path.
+      state_reader_(participant, bus::kTableStateTopic,
+                    [this](msg::TableState&& m) { on_state(m); }) {
+  if (vision_)
+    ball_reader_.emplace(participant, bus::kBallTopic,
+                         [this](msg::BallEstimate&& m) { on_ball(m); });
+}
+
+void PlayerInput::on_state(const msg::TableState& m) {
+  if (m.table_id() != table_id_) return;  // another table's
+  if (m.tick() % decision_ticks_ != 0) return;
+  std::lock_guard lock(mutex_);
+  if (stopped_) return;
+  if (vision_ && !(ball_ && ball_->tick() == m.tick())) {
+    // The tracker's estimate of this tick is still on its way (or there is none: a real
+    // camera's have tick 0, and then the latest is used at once).
+    if (!ball_ || ball_->tick() != 0) {
+      waiting_ = m;
+      waiting_since_ = Clock::now();
+      return;
+    }
+  }
+  waiting_.reset();  // a later tick is decided: an earlier one waits no more
+  decide_(m);
+}
+
+void PlayerInput::on_ball(const msg::BallEstimate& b) {
+  if (b.table_id() != table_id_) return;
+  std::lock_guard lock(mutex_);
+  if (stopped_) return;
+  ball_ = b;
+  if (waiting_ && waiting_->tick() == b.tick()) decide_waiting();
+}
+
+void PlayerInput::poll(Clock::time_point now) {
+  if (waiting_ && now - waiting_since_ > ball_wait_) {
+    ++ball_waits_timed_out_;
+    decide_waiting();
+  }
+}
+
+void PlayerInput::decide_waiting() {
+  const msg::TableState m = std::move(*waiting_);
+  waiting_.reset();
+  decide_(m);
+}
+
+void PlayerInput::use_ball(sim2d::TableState& state, const msg::BallEstimate* seen) const {
+  if (!vision_) return;
+  // Only the ball changes: the players' code is the same on truth and on vision.
+  if (seen) {
+    state.ball.x_m = seen->x_m();
+    state.ball.y_m = seen->y_m();
+    state.ball.vx_mps = seen->vx_mps();
+    state.ball.vy_mps = seen->vy_mps();
+    state.ball.in_play = true;
+    state.ball.pinned_by = -1;  // a camera does not tell who holds it
+  } else {
+    state.ball.in_play = false;  // not seen: as if there were no ball
+  }
+}
+
+std::string PlayerInput::waits_timed_out() const {
+  if (!vision_) return {};
+  return ", " + std::to_string(ball_waits_timed_out_) + " without their tick's ball estimate";
+}
+
+}  // namespace foos::service

@@ -1,0 +1,498 @@
+// foos-starkick: Star-Kick's lock and slide-kick learners (paper 000, docs/starkick.md) playing
+// on DDS against foos-sim and foos-control, as `foos starkick` plays them in-process. Each trial
+// it sets the table up itself (a sim_control reset with the state, as foos-agent's
+// --reset-episodes does): every rod raised except home.attack, waiting in the ball's lane at the
+// lock learner's a_w, and away.goalie upright in the lane; the ball passed from the midfield at a
+// speed drawn from the pass distribution. It reads the ball (table_state's true ball, or with
+// --ball vision the tracker's foos/ball) and the rod (table_state's encoder positions), turns the
+// figure down with a rotary primitive when the ball model's prediction reaches x_w, classifies
+// the ball's track (too fast, untouched, locked), and after a lock plays the slide-kick learner's
+// primitives (control::Mode::Primitives on rod_command). Both learners update after every
+// trial; a CSV row per trial is appended to --csv and the learned state is saved (protobuf,
+// atomically) to --state, from which the next session continues.
+//
+// In lockstep it registers as a player of the home side, so its control waits for each of its
+// decisions; it answers every decision tick (an empty rod_command when nothing changes). Bad
+// input (a table_state with a non-finite number, a lost or non-finite ball estimate, a reset
+// the simulator did not apply) is dropped, counted and logged. After --trials trials it ends
+// by itself (status 0); SIGINT ends it cleanly between ticks.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <random>
+
+#include "foos/bus/bus.h"
+#include "foos/config/yaml_config.h"
+#include "foos/service/convert.h"
+#include "foos/service/service.h"
+#include "foos/starkick/experiment.h"
+#include "foos/starkick/files.h"
+
+using namespace foos;
+using namespace foos::starkick;
+
+namespace {
+
+constexpr int kSide = 0;         // home: its side frame is the table frame
+constexpr int kRod = 3;          // home.attack
+constexpr int kFigureOnRod = 1;  // its middle figure
+constexpr int kAwayGoalie = 4;   // upright in the ball's lane
+constexpr double kRaised_rad = 1.5708;
+
+struct Options {
+  service::CommonOptions common;
+  std::string ball = "truth";
+  int trials = 20;  // 0: until stopped
+  std::string state_file;
+  std::string demo_file = FOOS_DEFAULT_DEMO;
+  std::string csv_file;
+  uint64_t pass_seed = 1;
+  bool learn = true;
+};
+
+struct ConfigFailure : config::ConfigError {
+  using config::ConfigError::ConfigError;
+};
+
+bool finite_state(const msg::TableState& m, std::string* what) {
+  const auto& b = m.ball();
+  for (double v : {b.x_m(), b.y_m(), b.vx_mps(), b.vy_mps()})
+    if (!std::isfinite(v)) return *what = "ball", false;
+  for (int r = 0; r < 8; ++r) {
+    const auto& rod = m.rods()[r];
+    for (double v : {rod.lateral().position(), rod.rotary().position()})
+      if (!std::isfinite(v)) return *what = sim2d::rod_id(r), false;
+  }
+  if (!std::isfinite(m.time_s())) return *what = "time_s", false;
+  return true;
+}
+
+class StarKick {
+ public:
+  explicit StarKick(const Options& o)
+      : o_(o),
+        name_("foos-starkick"),
+        model_(service::load_model(o.common)),
+        demo_(load_demo(o.demo_file)),
+        resume_(load_state(o.state_file)),
+        lock_(make_lock(o, model_, resume_)),
+        slide_(resume_ ? SlideKickLearner(config_.slide_kick, demo_, resume_->slide_kick)
+                       : SlideKickLearner(config_.slide_kick, demo_)),
+        trial_(resume_ ? resume_->lock.trials : 0),
+        first_trial_(trial_),
+        rng_(o.pass_seed * 7919 + 17 + static_cast<uint64_t>(trial_)),
+        drops_(name_),
+        participant_(name_, o.common.dds_profile),
+        command_writer_(participant_, bus::rod_command_topic(kSide)),
+        control_writer_(participant_, bus::kSimControlTopic),
+        diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
+        state_reader_(participant_, bus::kTableStateTopic,
+                      [this](msg::TableState&& m) { on_state(m); }) {
+    if (resume_ && resume_->demonstration_description != demo_.description)
+      service::log(name_, "warning: " + o.state_file + " was learned from another demonstration");
+    for (const std::string& f : {o.csv_file, o.state_file})
+      if (const auto dir = std::filesystem::path(f).parent_path(); !f.empty() && !dir.empty())
+        std::filesystem::create_directories(dir);
+    if (!o.csv_file.empty()) {
+      const bool fresh =
+          !std::filesystem::exists(o.csv_file) || std::filesystem::file_size(o.csv_file) == 0;
+      csv_.open(o.csv_file, std::ios::app);
+      if (!csv_) throw std::runtime_error(o.csv_file + ": cannot write");
+      if (fresh)
+        csv_ << "trial,tick,time_s,pass_speed_mps,a_w_rad,x_w_m,lock_outcome,a_l_rad,x_l_m,"
+                "truly_pinned,slide_kick,d_lateral_m,d_angle_rad,kicked,goal,reward\n";
+    }
+    if (o.ball == "vision")
+      ball_reader_.emplace(participant_, bus::kBallTopic,
+                           [this](msg::BallEstimate&& m) { on_ball(m); });
+  }
+
+  int run() {
+    service::log(name_, std::string(resume_ ? "continuing " + o_.state_file + " at trial " +
+                                                  std::to_string(trial_ + 1)
+                                            : "fresh start") +
+                            ": a_w " + std::to_string(lock_.a_w()) + " rad, x_w " +
+                            std::to_string(lock_.x_w() * 1000) + " mm, ball from " +
+                            (o_.ball == "vision" ? "foos/ball" : "table_state") + ", " +
+                            (o_.trials ? std::to_string(o_.trials) + " trials" : "until stopped"));
+    auto last_announce = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+    auto last_diag = std::chrono::steady_clock::now();
+    int announced_to = -1;
+    while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
+      const auto now = std::chrono::steady_clock::now();
+      // At once when a sim_control reader matches (a registration written before the control's
+      // reader matched is lost), and every 2 s.
+      if (now - last_announce > std::chrono::seconds(2) ||
+          control_writer_.matched() != announced_to) {
+        announced_to = control_writer_.matched();
+        control_writer_.write(registration());
+        last_announce = now;
+      }
+      if (now - last_diag > std::chrono::seconds(1)) {
+        std::lock_guard lock(mutex_);
+        diagnostics_writer_.write(
+            service::diagnostics(o_.common.table_id, name_, last_time_s_, drops_, 0));
+        last_diag = now;
+      }
+    }
+    msg::SimControl bye = registration();
+    bye.kind(1);
+    control_writer_.write(bye);
+    std::lock_guard lock(mutex_);
+    stopped_ = true;
+    diagnostics_writer_.write(
+        service::diagnostics(o_.common.table_id, name_, last_time_s_, drops_, 0));
+    service::log(name_, "stopped after " + std::to_string(trial_ - first_trial_) + " trials (" +
+                            std::to_string(locks_) + " locked, " + std::to_string(goals_) +
+                            " goals), " + std::to_string(drops_.dropped_count()) + " dropped" +
+                            (o_.state_file.empty() ? "" : "; learned state in " + o_.state_file));
+    return 0;
+  }
+
+ private:
+  enum class Phase { Start, Resetting, Waiting, Observing, Settling, Kicking };
+
+  static Demonstration load_demo(const std::string& path) {
+    try {
+      return load_demonstration(path);
+    } catch (const std::exception& e) {
+      throw ConfigFailure(std::string("cannot use the demonstration: ") + e.what());
+    }
+  }
+  static std::optional<LearnedState> load_state(const std::string& path) {
+    if (path.empty() || !std::filesystem::exists(path)) return std::nullopt;
+    try {
+      return load_learned_state(path);
+    } catch (const std::exception& e) {
+      throw ConfigFailure(std::string("cannot continue from the learned state: ") + e.what());
+    }
+  }
+  static LockLearner make_lock(const Options& o, const sim2d::TableModel& m,
+                               const std::optional<LearnedState>& resume) {
+    const LockLearnerConfig c;
+    const uint64_t seed = o.common.seed + 1 + (resume ? resume->lock.trials : 0);
+    if (resume) return LockLearner(c, resume->lock, seed);
+    const auto [a0, x0] = initial_lock_guess(m);
+    return LockLearner(c, a0, x0, seed);
+  }
+
+  msg::SimControl registration() const {
+    return service::registration(o_.common.table_id, name_, service::kPlayerAgent, kSide,
+                                 o_.common.decision_ticks);
+  }
+
+  double rod_x() const { return model_.rods[kRod].x_m; }
+  int figure() const { return model_.rods[kRod].first_figure + kFigureOnRod; }
+  double figure_nominal_y() const {
+    const sim2d::RodConfig& rc = model_.config.rods[kRod];
+    return (kFigureOnRod - (rc.figures - 1) / 2.0) * rc.spacing_m;
+  }
+  double draw_pass_speed() {
+    const PassConfig& p = config_.rig.pass;
+    std::normal_distribution<double> n(p.speed_mean_mps, p.speed_sigma_mps);
+    for (int i = 0; i < 1000; ++i)
+      if (const double v = n(rng_); v >= p.speed_min_mps && v <= p.speed_max_mps) return v;
+    return p.speed_mean_mps;
+  }
+
+  void on_ball(const msg::BallEstimate& b) {
+    if (b.table_id() != o_.common.table_id) return;
+    std::lock_guard lock(mutex_);
+    ball_ = b;
+  }
+
+  // The ball model's estimate now: the true ball, or the tracker's newest estimate.
+  BallEstimate ball_estimate(const msg::TableState& m) {
+    BallEstimate e;
+    if (o_.ball == "vision") {
+      if (!ball_ || ball_->lost()) return e;
+      if (!(std::isfinite(ball_->x_m()) && std::isfinite(ball_->vx_mps()))) {
+        drops_.drop("foos/ball estimate not finite");
+        return e;
+      }
+      e.valid = true;
+      e.capture_time_s = ball_->estimate_time_s();
+      e.x_m = ball_->x_m(), e.y_m = ball_->y_m();
+      e.vx_mps = ball_->vx_mps(), e.vy_mps = ball_->vy_mps();
+      return e;
+    }
+    if (!m.ball().in_play()) return e;
+    e.valid = true;
+    e.capture_time_s = m.time_s();
+    e.x_m = m.ball().x_m(), e.y_m = m.ball().y_m();
+    e.vx_mps = m.ball().vx_mps(), e.vy_mps = m.ball().vy_mps();
+    return e;
+  }
+
+  void on_state(const msg::TableState& m) {
+    if (m.table_id() != o_.common.table_id) return;  // another table's
+    if (m.tick() % o_.common.decision_ticks != 0) return;
+    std::lock_guard lock(mutex_);
+    if (stopped_ || done_) return;
+    drops_.received();
+    last_time_s_ = m.time_s();
+    std::optional<control::RodCommand> command;
+    std::string what;
+    if (!finite_state(m, &what)) {
+      drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + what +
+                  " not finite; holding");
+      return publish(m.tick(), control::RodCommand{});
+    }
+    // A table state from before our reset (the reset lands before the simulator steps).
+    if (phase_ != Phase::Start && m.tick() <= reset_tick_) return publish(m.tick(), command);
+    for (const sim2d::Event& e : service::events_of(m)) events_.push_back(e);
+    step(m, command);
+    publish(m.tick(), command);
+  }
+
+  // One decision of the trial's state machine (mutex_ held).
+  void step(const msg::TableState& m, std::optional<control::RodCommand>& command) {
+    const double now = m.time_s();
+    const auto& rod = m.rods()[kRod];
+    switch (phase_) {
+      case Phase::Start:
+        return reset_table(m, command);
+      case Phase::Resetting: {
+        // The reset is in when the rod waits at a_w and the ball runs from the pass point.
+        const double expect_x = config_.rig.pass.x_m + speed_ * (now - reset_time_s_);
+        if (m.ball().in_play() && std::abs(m.ball().x_m() - expect_x) < 0.03 &&
+            std::abs(rod.rotary().position() - record_.a_w_rad) < 0.05) {
+          phase_ = Phase::Waiting;
+          t0_ = reset_time_s_;
+        } else {
+          drops_.drop("table_state tick " + std::to_string(m.tick()) +
+                      ": the reset was not applied; resetting again");
+          reset_table(m, command);
+          return;
+        }
+      }
+        [[fallthrough]];
+      case Phase::Waiting: {
+        sample(m);
+        const BallEstimate e = ball_estimate(m);
+        if (e.valid &&
+            predict_x(e, now + config_.lock.prediction_dt_s) - rod_x() >= record_.x_w_m) {
+          control::RodCommand turn;
+          turn.mode = control::Mode::Primitives;
+          turn.rotary_primitives.steps = {{0.0, config_.lock.turn_power}};
+          turn.rotary_primitives.end_s = config_.lock.turn_time_s;
+          command = turn;
+          t_turn_ = now;
+          phase_ = Phase::Observing;
+        } else if (now - t0_ >= config_.lock.give_up_s) {
+          record_.lock = classify_lock_track(track_, t0_, config_.lock.classifier);
+          return end_lock(m, command);
+        }
+        return;
+      }
+      case Phase::Observing:
+        sample(m);
+        if (now - t_turn_ >= config_.lock.observe_s - 1e-9) {
+          record_.lock = classify_lock_track(track_, t_turn_, config_.lock.classifier);
+          record_.truly_pinned = m.ball().pinned_by() == figure();
+          end_lock(m, command);
+        }
+        return;
+      case Phase::Settling:
+        if (now - settle_from_ < config_.settle_s - 1e-9) return;
+        command = slide_.command();
+        kick_t0_ = now;
+        kick_lateral0_ = rod.lateral().position();
+        kick_angle0_ = rod.rotary().position();
+        next_feedback_s_ = now;
+        events_.clear();
+        phase_ = Phase::Kicking;
+        [[fallthrough]];
+      case Phase::Kicking: {
+        if (now <= kick_t0_ + demo_.t_s.back() + 1e-9 && now + 1e-9 >= next_feedback_s_) {
+          next_feedback_s_ += config_.feedback_period_s;
+          SlideKickFeedback& fb = record_.feedback;
+          fb.t_s.push_back(now - kick_t0_);
+          fb.lateral_m.push_back(rod.lateral().position() - kick_lateral0_);
+          fb.angle_rad.push_back(rod.rotary().position() - kick_angle0_);
+        }
+        for (const sim2d::Event& e : events_) {
+          if (e.type == sim2d::EventType::Goal && e.side == 0) record_.goal = true;
+          if (e.type == sim2d::EventType::Touch && e.rod == kRod && e.figure == kFigureOnRod &&
+              e.value >= config_.kicked_speed_mps)
+            record_.kicked = true;
+        }
+        events_.clear();
+        if (record_.goal || !m.ball().in_play() || now - kick_t0_ >= config_.evaluate_s - 1e-9)
+          end_slide_kick(m, command);
+        return;
+      }
+    }
+  }
+
+  void sample(const msg::TableState& m) {
+    const BallEstimate e = ball_estimate(m);
+    if (!e.valid) return;
+    track_.push_back({e.capture_time_s, e.x_m - rod_x(), m.rods()[kRod].rotary().position()});
+  }
+
+  // The next trial's set-up, as a sim_control reset with an ack of this tick, which the
+  // simulator applies before it steps.
+  void reset_table(const msg::TableState& m, std::optional<control::RodCommand>& command) {
+    if (phase_ == Phase::Start) {
+      record_ = TrialRecord{};
+      record_.trial = trial_ + 1;
+      record_.pass_speed_mps = speed_ = draw_pass_speed();
+      record_.a_w_rad = lock_.a_w();
+      record_.x_w_m = lock_.x_w();
+    }
+    track_.clear();
+    events_.clear();
+    msg::SimControl c = registration();
+    c.kind(2);
+    c.tick(m.tick());
+    c.action(3);
+    c.ball_in_play(true);
+    c.x_m(config_.rig.pass.x_m);
+    c.y_m(config_.rig.pass.y_m);
+    c.vx_mps(speed_);
+    c.vy_mps(0.0);
+    for (int r = 0; r < sim2d::kRods; ++r) {
+      c.rod_lateral_m()[r] = 0.0;
+      c.rod_angle_rad()[r] = kRaised_rad;
+    }
+    c.rod_lateral_m()[kRod] = config_.rig.pass.y_m - figure_nominal_y();
+    c.rod_angle_rad()[kRod] = record_.a_w_rad;
+    c.rod_lateral_m()[kAwayGoalie] = config_.rig.goalie_lateral_m;
+    c.rod_angle_rad()[kAwayGoalie] = 0.0;
+    control_writer_.write(c);
+    reset_tick_ = m.tick();
+    reset_time_s_ = m.time_s();
+    phase_ = Phase::Resetting;
+    command = control::RodCommand{};  // hold: nothing of the last trial runs on
+  }
+
+  void end_lock(const msg::TableState& m, std::optional<control::RodCommand>& command) {
+    if (o_.learn) lock_.update(record_.lock);
+    if (record_.lock.outcome != LockOutcome::Locked) return end_trial(m, command);
+    ++locks_;
+    settle_from_ = m.time_s();
+    phase_ = Phase::Settling;
+  }
+
+  void end_slide_kick(const msg::TableState& m, std::optional<control::RodCommand>& command) {
+    record_.slide_kick = true;
+    record_.kicked = record_.kicked || record_.goal;
+    record_.reward = record_.goal ? 1.0 : (record_.kicked ? 0.5 : 0.0);
+    goals_ += record_.goal;
+    const SlideKickFeedback& fb = record_.feedback;
+    if (fb.t_s.size() >= 2 && o_.learn) {
+      const SlideKickUpdate up = slide_.update(fb);
+      record_.d_lateral = up.d_lateral;
+      record_.d_angle = up.d_angle;
+    } else if (fb.t_s.size() >= 2) {
+      record_.d_lateral = similarity_d_a(fb.t_s, fb.lateral_m, demo_.t_s, demo_.lateral_m);
+      record_.d_angle = similarity_d_a(fb.t_s, fb.angle_rad, demo_.t_s, demo_.angle_rad);
+    }
+    end_trial(m, command);
+  }
+
+  void end_trial(const msg::TableState& m, std::optional<control::RodCommand>& command) {
+    ++trial_;
+    command = control::RodCommand{};
+    log_trial(m);
+    if (!o_.state_file.empty()) {
+      try {
+        save_learned_state(o_.state_file, {lock_.state(), slide_.state(), demo_.description});
+      } catch (const std::exception& e) {
+        service::log(name_, std::string("cannot save the learned state: ") + e.what());
+      }
+    }
+    phase_ = Phase::Start;
+    if (o_.trials > 0 && trial_ - first_trial_ >= o_.trials) {
+      done_ = true;
+      service::log(name_, "done: " + std::to_string(o_.trials) + " trials");
+      bus::Shutdown::request();
+    }
+  }
+
+  void log_trial(const msg::TableState& m) {
+    const TrialRecord& r = record_;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%d,%llu,%.4f,%.4f,%.6f,%.6f,%s,%.6f,%.6f,%d,%d,%.6f,%.4f,%d,%d,%.1f", r.trial,
+                  static_cast<unsigned long long>(m.tick()), m.time_s(), r.pass_speed_mps,
+                  r.a_w_rad, r.x_w_m, to_string(r.lock.outcome), r.lock.a_l_rad, r.lock.x_l_m,
+                  r.truly_pinned, r.slide_kick, r.d_lateral, r.d_angle, r.kicked, r.goal, r.reward);
+    if (csv_.is_open()) csv_ << line << '\n' << std::flush;
+    service::log(name_, "trial " + std::to_string(r.trial) + ": pass " +
+                            std::to_string(r.pass_speed_mps) + " m/s, " +
+                            to_string(r.lock.outcome) +
+                            (r.slide_kick ? (r.goal ? ", goal" : ", no goal") : "") +
+                            "; next a_w " + std::to_string(lock_.a_w()) + " rad, x_w " +
+                            std::to_string(lock_.x_w() * 1000) + " mm");
+  }
+
+  // Always answers the tick, so a lockstep control is never left waiting: the rod's new
+  // command, or no rod at all (the last command stays in force).
+  void publish(uint64_t tick, const std::optional<control::RodCommand>& command) {
+    msg::RodCommands out;
+    out.table_id(o_.common.table_id);
+    out.agent_id(name_);
+    out.tick(tick);
+    if (command) out.rods().push_back(service::encode(kRod, *command));
+    command_writer_.write(out);
+  }
+
+  Options o_;
+  std::string name_;
+  ExperimentConfig config_;
+  sim2d::TableModel model_;
+  Demonstration demo_;
+  std::optional<LearnedState> resume_;
+  LockLearner lock_;
+  SlideKickLearner slide_;
+  int trial_ = 0, first_trial_ = 0, locks_ = 0, goals_ = 0;
+  std::mt19937_64 rng_;
+  std::ofstream csv_;
+  service::DropCounter drops_;
+  bus::Participant participant_;
+  bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> command_writer_;
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
+  bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
+  std::mutex mutex_;
+  Phase phase_ = Phase::Start;
+  TrialRecord record_;
+  std::vector<LockTrackSample> track_;
+  std::vector<sim2d::Event> events_;
+  double speed_ = 0, reset_time_s_ = 0, t0_ = 0, t_turn_ = 0, settle_from_ = 0;
+  double kick_t0_ = 0, kick_lateral0_ = 0, kick_angle0_ = 0, next_feedback_s_ = 0;
+  uint64_t reset_tick_ = 0;
+  double last_time_s_ = 0;
+  bool stopped_ = false, done_ = false;
+  std::optional<msg::BallEstimate> ball_;
+  // Last: no callback runs before the rest exists or after it is gone.
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader_;
+  std::optional<bus::Reader<msg::BallEstimate, msg::BallEstimatePubSubType>> ball_reader_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"foos-starkick: Star-Kick's lock and slide-kick learners on DDS"};
+  Options o;
+  service::add_common_options(app, o.common);
+  app.add_option("--ball", o.ball, "truth (table_state) or vision (the tracker's foos/ball)")
+      ->check(CLI::IsMember({"truth", "vision"}))
+      ->capture_default_str();
+  app.add_option("--trials", o.trials, "trials to play, then stop (0: until stopped)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--state", o.state_file,
+                 "learned state (protobuf): continued from when it exists, saved after each trial");
+  app.add_option("--demo", o.demo_file, "the slide-kick demonstration (foos demo record)")
+      ->capture_default_str();
+  app.add_option("--csv", o.csv_file, "CSV of the trials, one row each (appended)");
+  app.add_option("--pass-seed", o.pass_seed, "seed of the pass speeds")->capture_default_str();
+  app.add_flag_callback(
+      "--no-learning", [&] { o.learn = false; }, "keep the initial guesses (a baseline)");
+  return service::run_service("foos-starkick", argc, argv, app, [&] { return StarKick(o).run(); });
+}
