@@ -155,7 +155,8 @@ TEST(Teleop, WithoutADisplayItSaysSoAndEnds) {
 }
 
 // A simulated table (realtime clock) whose home.attack a command slides and turns while
-// `foos demo record` records its rod_feedback.
+// `foos demo record` records its rod_feedback. The 8 s window leaves room for a slow start of
+// the simulator on a loaded machine (3 s was too short in CI: nothing arrived in time).
 TEST(DemoRecord, RecordsTheRodFromRodFeedbackWhileACommandMovesIt) {
   const std::string dir = testing::fresh_test_folder("foos-demo", 500);
   auto log = [&](const std::string& n) { return dir + "/" + n + ".log"; };
@@ -163,12 +164,14 @@ TEST(DemoRecord, RecordsTheRodFromRodFeedbackWhileACommandMovesIt) {
   ChildProcess control({bin("foos-control"), "--table-id", "td", "--side", "home"}, log("control"));
   const std::string out = dir + "/demo.pb";
   ChildProcess record({bin("foos"), "demo", "record", out, "--table-id", "td", "--side", "home",
-                       "--rod", "attack", "--seconds", "3", "--description", "test slide"},
+                       "--rod", "attack", "--seconds", "8", "--description", "test slide"},
                       log("record"));
   bus::Participant p("test");
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> commands(p, bus::rod_command_topic(0));
   ASSERT_TRUE(commands.wait_for_readers(1, 10s));
-  std::this_thread::sleep_for(1s);  // the recorder sees the rod at rest first
+  // The recorder sees the rod at rest first, and the control and the simulator have matched
+  // (commands before that moved nothing on a loaded machine).
+  std::this_thread::sleep_for(3s);
   // As teleop drives it: power on both axes, sent every 20 ms for 0.15 s, then hold.
   control::RodCommand c;
   c.mode = control::Mode::Power;
