@@ -54,19 +54,6 @@ struct ConfigFailure : config::ConfigError {
   using config::ConfigError::ConfigError;
 };
 
-bool finite_state(const msg::TableState& m, std::string* what) {
-  const auto& b = m.ball();
-  for (double v : {b.x_m(), b.y_m(), b.vx_mps(), b.vy_mps()})
-    if (!std::isfinite(v)) return *what = "ball", false;
-  for (int r = 0; r < 8; ++r) {
-    const auto& rod = m.rods()[r];
-    for (double v : {rod.lateral().position(), rod.lateral().velocity(), rod.rotary().position(),
-                     rod.rotary().velocity()})
-      if (!std::isfinite(v)) return *what = sim2d::rod_id(r), false;
-  }
-  if (!std::isfinite(m.time_s())) return *what = "time_s", false;
-  return true;
-}
 
 class Agent {
  public:
@@ -202,7 +189,7 @@ class Agent {
     last_time_s_ = m.time_s();
     std::vector<control::RodCommand> commands(roles_.size(), control::RodCommand{});
     std::string what;
-    if (!finite_state(m, &what)) {
+    if (!service::finite_state(m, &what)) {
       drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + what +
                   " not finite; holding");
       fresh_history_ = true;  // frames around a bad one do not make a history
