@@ -23,12 +23,12 @@ cluster:
   env:
     FASTDDS_DEFAULT_PROFILES_FILE: "${DDS_PROFILE}"
   processes:
-    # In lockstep it steps once the control has registered and the recorder and the agent read
-    # its table state.
+    # In lockstep it steps once the control and the agent have registered (the agent's resets
+    # reach it) and the recorder and the agent read its table state.
     - name: sim
       command: ["${FOOS_BIN}/foos-sim", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--clock", "${CLOCK}", "--duration-s", "${DURATION_S}",
-                "--wait-agents", "1", "--wait-readers", "2"]
+                "--wait-agents", "1", "--wait-players", "1", "--wait-readers", "2"]
       main: true
     - name: recorder
       command: ["${FOOS_BIN}/foos-recorder", "--table-id", "${TABLE_ID}",

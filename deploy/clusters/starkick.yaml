@@ -35,7 +35,8 @@ cluster:
     - name: sim
       command: ["${FOOS_BIN}/foos-sim", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--table", "${TABLE}", "--clock", "${CLOCK}", "--tick-steps", "${TICK_STEPS}",
-                "--decision-ticks", "1", "--wait-agents", "1", "--wait-readers", "2"]
+                "--decision-ticks", "1", "--wait-agents", "1", "--wait-players", "1",
+                "--wait-readers", "2"]
     - name: recorder
       command: ["${FOOS_BIN}/foos-recorder", "--table-id", "${TABLE_ID}",
                 "--out", "${OUT}/starkick-${TABLE_ID}.rec"]

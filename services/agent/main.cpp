@@ -12,6 +12,10 @@
 // name. With --reset-episodes it also plays episodes on a simulated table: it resets the
 // table (sim_control reset) to the task's own episode start for seed --episode-seed + k, and
 // again when the ball leaves play, leaves the controlled rods' reach or --episode-s passed.
+// Its rods hold from the reset until the simulator's Reset event for it comes back in a table
+// state (sim_control and table_state are different topics: a reset sent before foos-sim's
+// reader matched this agent's writer is lost, so it is sent again every 0.5 s of table time;
+// `foos-sim --wait-players 1` keeps the table from starting before the agent registered).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -138,6 +142,8 @@ class Agent {
     service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions, " +
                             std::to_string(drops_.dropped_count()) + " dropped, " +
                             std::to_string(episodes_) + " episodes reset" +
+                            (resends_ ? " (" + std::to_string(resends_) + " resets sent again)"
+                                      : std::string()) +
                             input_.waits_timed_out());
     return 0;
   }
@@ -201,6 +207,22 @@ class Agent {
       ball = nullptr;  // an estimate without a place is no ball
     input_.use_ball(state, ball);
     const control::PlayerView view = control::view_of(model_, state, side_);
+    if (o_.reset_episodes && reset_pending_) {
+      if (!reset_arrived(m)) {
+        // Hold until the simulator says the reset is in; say it again now and then (its
+        // sim_control reader may not have matched our writer yet).
+        if (m.time_s() - reset_sent_s_ >= kResendResetAfter_s) {
+          if (resends_++ == 0)
+            service::log(name_, "the reset of tick " + std::to_string(reset_tick_) +
+                                    " is not in after " + std::to_string(kResendResetAfter_s) +
+                                    " s of table time: sending it again (has foos-sim matched "
+                                    "this agent? --wait-players 1 makes it wait)");
+          send_reset(m.tick(), m.time_s());
+        }
+        return publish(m.tick(), commands);
+      }
+      reset_pending_ = false;
+    }
     if (o_.reset_episodes && episode_over(view, m.time_s())) {
       reset_table(m.tick(), m.time_s());
       return publish(m.tick(), commands);  // hold while the table resets
@@ -249,11 +271,32 @@ class Agent {
     return !near;
   }
 
-  // The task's episode start for the next seed, as a sim_control reset (with an ack of this
-  // tick, which the simulator applies before it steps).
+  // Whether `m` carries the simulator's Reset event of our latest reset (an earlier one that
+  // arrived late does not count: the latest would reset the table again).
+  bool reset_arrived(const msg::TableState& m) {
+    for (const sim2d::Event& e : service::events_of(m))
+      if (e.type == sim2d::EventType::Reset && e.value == static_cast<double>(reset_tick_)) {
+        // The episode's time counts from the reset: the next decision is its first.
+        episode_start_s_ = e.time_s;
+        return true;
+      }
+    return false;
+  }
+
+  // The task's episode start for the next seed, as a sim_control reset; decisions hold until
+  // the simulator's Reset event for it arrives.
   void reset_table(uint64_t tick, double time_s) {
     task_->reset(o_.episode_seed + episodes_);
     if (o_.extra.empty()) extra_ = task_->extra_inputs();
+    ++episodes_;
+    episode_started_ = true;
+    fresh_history_ = true;
+    send_reset(tick, time_s);
+  }
+
+  // The task's start state as a sim_control reset with an ack of this tick, which the simulator
+  // applies before it steps.
+  void send_reset(uint64_t tick, double time_s) {
     const sim2d::TableState& s = task_->state();
     msg::SimControl c = registration();
     c.kind(2);
@@ -269,12 +312,10 @@ class Agent {
       c.rod_angle_rad()[r] = s.rods[r].rotary.position;
     }
     control_writer_.write(c);
-    ++episodes_;
-    episode_started_ = true;
-    // The reset lands at the simulator before it steps this tick; the next decision is the
-    // episode's first, 20 ms into it.
+    reset_pending_ = true;
+    reset_tick_ = tick;
+    reset_sent_s_ = time_s;
     episode_start_s_ = time_s;
-    fresh_history_ = true;
   }
 
   void log_action(const msg::TableState& m, const learning::Action& a) {
@@ -322,6 +363,11 @@ class Agent {
   std::mutex mutex_;
   bool fresh_history_ = true;
   bool episode_started_ = false;
+  // A reset sent whose Reset event has not come back: the agent holds.
+  static constexpr double kResendResetAfter_s = 0.5;
+  bool reset_pending_ = false;
+  uint64_t reset_tick_ = 0, resends_ = 0;
+  double reset_sent_s_ = 0;
   double episode_start_s_ = 0, last_time_s_ = 0;
   uint64_t decisions_ = 0, episodes_ = 0;
   // Last: no callback runs before the rest exists or after it is gone.

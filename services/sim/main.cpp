@@ -44,6 +44,7 @@ struct Options {
   std::string camera_file;  // a simulated camera (vision/cameras/*.yaml); none if empty
   int wait_agents = 0;      // lockstep: do not start before this many controls/referees registered
   int wait_readers = 0;     // nor before this many table_state readers (players, recorder) matched
+  int wait_players = 0;     // nor before this many players registered (an agent that resets)
 };
 
 class Simulator {
@@ -164,6 +165,11 @@ class Simulator {
       for (const auto& [id, a] : agents_) n += waits_for(a);
       return n;
     };
+    auto players = [&] {
+      int n = 0;
+      for (const auto& [id, a] : agents_) n += a.role == kPlayer;
+      return n;
+    };
     // And every registered agent's reader must have matched, or it misses the first ticks
     // (volatile topics) and lockstep loses it: controls read rod_feedback, players and
     // referees table_state.
@@ -173,12 +179,14 @@ class Simulator {
       return feedback_writer_.matched() >= controls && state_writer_.matched() >= others;
     };
     auto ready = [&] {
-      return waited() >= o_.wait_agents && state_writer_.matched() >= o_.wait_readers && matched();
+      return waited() >= o_.wait_agents && players() >= o_.wait_players &&
+             state_writer_.matched() >= o_.wait_readers && matched();
     };
     std::unique_lock lock(mutex_);
     if (ready()) return;
     service::log(kName, "waiting for " + std::to_string(o_.wait_agents) +
-                            " agents to register and " + std::to_string(o_.wait_readers) +
+                            " agents and " + std::to_string(o_.wait_players) +
+                            " players to register and " + std::to_string(o_.wait_readers) +
                             " table_state readers");
     // Said again every 5 s, so that a cluster that cannot start (a crashed recorder, a player
     // that never came) shows what it lacks.
@@ -187,7 +195,9 @@ class Simulator {
       wake_.wait_for(lock, std::chrono::milliseconds(50));
       if (Clock::now() - said > std::chrono::seconds(5) && !ready()) {
         service::log(kName, "still waiting: " + std::to_string(waited()) + " of " +
-                                std::to_string(o_.wait_agents) + " agents registered, " +
+                                std::to_string(o_.wait_agents) + " agents and " +
+                                std::to_string(players()) + " of " +
+                                std::to_string(o_.wait_players) + " players registered, " +
                                 std::to_string(state_writer_.matched()) + " of " +
                                 std::to_string(o_.wait_readers) + " table_state readers");
         said = Clock::now();
@@ -320,6 +330,9 @@ class Simulator {
       sim2d::place_rod(model_, state_, r, c.rod_lateral_m()[r], c.rod_angle_rad()[r]);
     if (c.ball_in_play()) sim2d::place_ball(state_, c.x_m(), c.y_m(), c.vx_mps(), c.vy_mps());
     commands_ = sim2d::hold_all();
+    // In the next table state, so that the agent knows its reset is in (its sim_control and
+    // the table state are different topics, and its writer may not have matched us yet).
+    events_.push_back({sim2d::EventType::Reset, t, -1, -1, -1, static_cast<double>(c.tick())});
     service::log(kName, "reset by " + c.agent_id());
   }
 
@@ -431,6 +444,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--wait-agents", o.wait_agents,
                  "start once this many controls and referees registered")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--wait-players", o.wait_players,
+                 "start once this many players registered (a player's sim_control reaches the "
+                 "simulator: an agent that resets episodes)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--wait-readers", o.wait_readers,
                  "start once this many table_state readers matched (observers)")

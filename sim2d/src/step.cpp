@@ -33,6 +33,8 @@ const char* to_string(EventType type) {
       return "stuck";
     case EventType::Bumper:
       return "bumper";
+    case EventType::Reset:
+      return "reset";
   }
   return "?";
 }
@@ -50,6 +52,9 @@ std::string describe(const Event& e) {
       break;
     case EventType::Stuck:
       std::snprintf(buf, sizeof buf, "%8.3f s  stuck (ball at rest out of reach)", e.time_s);
+      break;
+    case EventType::Reset:
+      std::snprintf(buf, sizeof buf, "%8.3f s  table reset (ack of tick %.0f)", e.time_s, e.value);
       break;
     case EventType::Released:
       std::snprintf(buf, sizeof buf, "%8.3f s  released by %s figure %d (%s)", e.time_s,

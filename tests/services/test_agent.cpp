@@ -116,15 +116,18 @@ struct Bus {
 void Agent::plays_tick_tack(const std::string& side) {
   const int s = side == "home" ? 0 : 1;
   Bus b(s);
-  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "lockstep", "--duration-s", "3",
-                    "--wait-agents", "1", "--wait-readers", "2"},
-                   log("sim-" + side));
   ChildProcess control({bin("foos-control"), "--table-id", "t1", "--side", side},
                        log("control-" + side));
   ChildProcess agent(
       {bin("foos-agent"), "--table-id", "t1", "--side", side, "--policy", policy_,
        "--reset-episodes", "--episode-s", "1", "--log-actions", dir_ + "/actions-" + side + ".csv"},
       log("agent-" + side));
+  // The simulator waits for the control, the agent and two table_state readers; the test's
+  // reader of the agent's commands must have matched too before the table runs.
+  ASSERT_TRUE(b.command_reader.wait_for_writers(1, 20000ms)) << agent.output();
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "lockstep", "--duration-s", "3",
+                    "--wait-agents", "1", "--wait-players", "1", "--wait-readers", "2"},
+                   log("sim-" + side));
   ASSERT_EQ(sim.wait(60s), 0) << sim.output() << agent.output();
   agent.kill(SIGINT);
   control.kill(SIGINT);

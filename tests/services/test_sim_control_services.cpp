@@ -248,6 +248,7 @@ TEST_F(Services, ResetPutsTheTableInTheGivenState) {
   c.vx_mps(0.0);
   c.vy_mps(0.0);
   for (int r = 0; r < 8; ++r) c.rod_lateral_m()[r] = 0.01 * (r - 4), c.rod_angle_rad()[r] = 0.1 * r;
+  c.tick(b.state("t1")->tick());
   b.sim_control.write(c);
   // The next states show it: ball at rest where placed, rods where asked (the ball is at rest,
   // the rods hold, so exactly).
@@ -264,6 +265,25 @@ TEST_F(Services, ResetPutsTheTableInTheGivenState) {
   for (int r = 0; r < 8; ++r) {
     EXPECT_EQ(s.rods()[r].lateral().position(), 0.01 * (r - 4)) << r;
     EXPECT_EQ(s.rods()[r].rotary().position(), 0.1 * r) << r;
+  }
+  // One Reset event says so, in the first state after it, with the tick the reset acked (the
+  // agent that sent it holds until it sees it).
+  {
+    std::lock_guard l(b.mutex);
+    int resets = 0;
+    bool before_placed = true, in_first_placed = false;
+    for (const msg::TableState& h : b.history) {
+      const bool placed = h.ball().in_play() && h.ball().x_m() == 0.3;
+      for (const msg::SimEvent& e : h.events()) {
+        if (e.type() != static_cast<uint8_t>(sim2d::EventType::Reset)) continue;
+        ++resets;
+        EXPECT_EQ(e.value(), static_cast<double>(c.tick()));
+        in_first_placed = placed && before_placed;
+      }
+      if (placed) before_placed = false;
+    }
+    EXPECT_EQ(resets, 1);
+    EXPECT_TRUE(in_first_placed);
   }
   // A reset with a NaN is refused whole. (An action rides on the ack of the tick it answers; a
   // second one for the same tick would be a duplicate.)

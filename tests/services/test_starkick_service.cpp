@@ -53,7 +53,8 @@ class StarKickService : public ::testing::Test {
       return a;
     };
     ChildProcess sim(
-        with({bin("foos-sim"), "--clock", "lockstep", "--wait-agents", "1", "--wait-readers", "1"}),
+        with({bin("foos-sim"), "--clock", "lockstep", "--wait-agents", "1", "--wait-players", "1",
+              "--wait-readers", "1"}),
         log("sim-" + name));
     ChildProcess control(with({bin("foos-control"), "--side", "home"}), log("control-" + name));
     ChildProcess learner(with({bin("foos-starkick"), "--trials", std::to_string(trials), "--state",

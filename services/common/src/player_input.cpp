@@ -31,11 +31,26 @@ PlayerInput::PlayerInput(bus::Participant& participant, const CommonOptions& com
                          [this](msg::BallEstimate&& m) { on_ball(m); });
 }
 
-void PlayerInput::on_state(const msg::TableState& m) {
-  if (m.table_id() != table_id_) return;  // another table's
-  if (m.tick() % decision_ticks_ != 0) return;
+void PlayerInput::on_state(const msg::TableState& in) {
+  if (in.table_id() != table_id_) return;  // another table's
   std::lock_guard lock(mutex_);
   if (stopped_) return;
+  if (in.tick() % decision_ticks_ != 0) {
+    // Its events go with the next decision tick's state (a reset, a touch between decisions).
+    for (const msg::SimEvent& e : in.events())
+      if (carried_.size() < kMaxEvents) carried_.push_back(e);
+    return;
+  }
+  const msg::TableState* state = &in;
+  msg::TableState merged;
+  if (!carried_.empty()) {
+    merged = in;
+    merged.events().insert(merged.events().begin(), carried_.begin(), carried_.end());
+    if (merged.events().size() > kMaxEvents) merged.events().resize(kMaxEvents);
+    carried_.clear();
+    state = &merged;
+  }
+  const msg::TableState& m = *state;
   if (vision_ && !(ball_ && ball_->tick() == m.tick())) {
     // The tracker's estimate of this tick is still on its way (or there is none: a real
     // camera's have tick 0, and then the latest is used at once).

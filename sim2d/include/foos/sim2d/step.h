@@ -31,6 +31,8 @@ enum class EventType {
   Released,  // the pinning figure let go (figure, rod); value 0 lifted, 1 slipped, 2 squeezed out
   Stuck,     // the ball has been at rest out of every figure's reach for stuck_time_s
   Bumper,    // a rod hit a travel-limit bumper (rod, value = impact speed m/s)
+  Reset,     // not physics: the simulator service reset the table for an experiment
+             // (sim_control action 3); value = the tick of the reset's ack
 };
 const char* to_string(EventType type);
 

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "foos/bus/bus.h"
 #include "foos/service/service.h"
@@ -27,7 +28,8 @@ void add_ball_options(CLI::App& app, std::string& ball, double& ball_wait_s);
 class PlayerInput {
  public:
   using Clock = std::chrono::steady_clock;
-  // Called with `mutex` held, once per decision tick, in tick order.
+  // Called with `mutex` held, once per decision tick, in tick order, with the events of every
+  // tick since the previous decision tick (the first 256, the IDL's bound).
   using Decide = std::function<void(const msg::TableState&)>;
 
   // Reads table_state (and with ball "vision" foos/ball) on `participant` at once: construct it
@@ -72,6 +74,8 @@ class PlayerInput {
   bool stopped_ = false;
   std::optional<msg::BallEstimate> ball_;   // the latest estimate
   std::optional<msg::TableState> waiting_;  // a decision tick waiting for its estimate
+  static constexpr size_t kMaxEvents = 256;
+  std::vector<msg::SimEvent> carried_;  // events of the ticks since the last decision tick
   Clock::time_point waiting_since_;
   uint64_t ball_waits_timed_out_ = 0;
   // Last: no callback runs before the rest exists or after it is gone.
