@@ -17,7 +17,8 @@ cluster:
     POLICY: "${FOOS_ROOT}/learning/policies/tick_tack_discrete.pb"
     # Episode k starts as the task's reset(EPISODE_SEED + k), as in `foos eval --seed`.
     EPISODE_SEED: "1000"
-    EPISODE_S: "10"
+    # Table time per episode; 0: the task's own (500 decisions of 20 ms).
+    EPISODE_S: "0"
     DURATION_S: "60"
     DDS_PROFILE: "${FOOS_ROOT}/deploy/dds/localhost.xml"
   env:

@@ -1,6 +1,6 @@
 # Shared by the experiment scripts: paths and a timer.
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-foos="$here/build/bin/foos"
+foos="${FOOS:-$here/build/bin/foos}"  # FOOS: another binary (a copy, while you rebuild)
 timed() {  # LABEL COMMAND...: runs it and prints its wall time
   local label="$1" t0=$SECONDS
   shift

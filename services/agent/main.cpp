@@ -50,7 +50,7 @@ struct Options {
                              // the task's own for the episode
   bool reset_episodes = false;
   uint64_t episode_seed = 1000;
-  double episode_s = 10.0;  // tick-tack's 500 decisions of 20 ms
+  double episode_s = 0;  // 0: the task's own (tick-tack's 500 decisions of 20 ms: 10 s)
   std::string log_actions;  // CSV of every decision: tick, observation, action
 };
 
@@ -88,6 +88,8 @@ class Agent {
       service::log(name_, "warning: decisions every " + std::to_string(period) +
                               " s, the policy was trained at " +
                               std::to_string(control::kDecisionPeriod_s) + " s");
+    if (o_.episode_s == 0)
+      o_.episode_s = task_->max_decisions() > 0 ? task_->max_decisions() * period : 1e300;
     task_->reset(o.episode_seed);
     extra_ = o.extra.empty() ? task_->extra_inputs() : o.extra;
     obs_.resize(runner_.observation_size());
@@ -223,7 +225,7 @@ class Agent {
       }
       reset_pending_ = false;
     }
-    if (o_.reset_episodes && episode_over(view, m.time_s())) {
+    if (o_.reset_episodes && episode_over(view, m)) {
       reset_table(m.tick(), m.time_s());
       return publish(m.tick(), commands);  // hold while the table resets
     }
@@ -258,17 +260,22 @@ class Agent {
     command_writer_.write(out);
   }
 
-  // With --reset-episodes: the first decision, the ball out of play or beyond every controlled
-  // rod's reach, or the episode's time up.
-  bool episode_over(const control::PlayerView& view, double time_s) const {
+  // With --reset-episodes: the first decision, the ball out of play, stuck (at rest out of every
+  // figure's reach), behind the rearmost or beyond the foremost controlled rod's reach (a pass
+  // between the passer and the receiver is still on), or the episode's time up.
+  bool episode_over(const control::PlayerView& view, const msg::TableState& m) const {
     if (!episode_started_) return true;
     if (!view.ball.visible) return true;
-    if (time_s - episode_start_s_ >= o_.episode_s - 1e-9) return true;
-    bool near = false;
-    for (control::Role r : roles_)
-      near |= std::abs(view.ball.x_m - geometry_.own[static_cast<int>(r)].x_m) <=
-              model_.reach_x_m + 0.01;
-    return !near;
+    if (m.time_s() - episode_start_s_ >= o_.episode_s - 1e-9) return true;
+    for (const msg::SimEvent& e : m.events())
+      if (e.type() == static_cast<uint8_t>(sim2d::EventType::Stuck)) return true;
+    double lo = 1e9, hi = -1e9;
+    for (control::Role r : roles_) {
+      const double x = geometry_.own[static_cast<int>(r)].x_m;
+      lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    const double margin = model_.reach_x_m + 0.01;
+    return view.ball.x_m < lo - margin || view.ball.x_m > hi + margin;
   }
 
   // Whether `m` carries the simulator's Reset event of our latest reset (an earlier one that
@@ -400,8 +407,10 @@ int main(int argc, char** argv) {
   app.add_option("--episode-seed", o.episode_seed,
                  "with --reset-episodes: episode k starts as the task's reset(seed + k)")
       ->capture_default_str();
-  app.add_option("--episode-s", o.episode_s, "with --reset-episodes: table time per episode")
-      ->check(CLI::PositiveNumber)
+  app.add_option("--episode-s", o.episode_s,
+                 "with --reset-episodes: table time per episode (0: the task's own, its "
+                 "decisions per episode times the decision period)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--log-actions", o.log_actions,
                  "CSV of every decision: tick, time, the observation and the action");

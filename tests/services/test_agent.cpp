@@ -9,6 +9,7 @@
 #include <fstream>
 #include <mutex>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "child_process.h"
@@ -272,6 +273,95 @@ TEST_F(Agent, ClusterFileRunsThePolicy) {
   }
   EXPECT_GT(commands, 50) << cluster.output();
   EXPECT_GT(hi - lo, 0.01) << cluster.output();
+}
+
+// A policy for `task` (observation_size inputs, two ternary branches per rod) with random
+// weights and a unit normaliser: its greedy actions change with the observation.
+learning::Policy random_task_policy(const std::string& task, int observation_size, int rods) {
+  learning::Policy p = random_policy(11);
+  p.task = task;
+  p.observation_size = observation_size;
+  p.discrete_branches.assign(2 * rods, 3);
+  p.policy_network.layer_sizes = {observation_size, 16, 6 * rods};
+  std::mt19937_64 rng(11);
+  std::normal_distribution<float> n(0.f, 1.f);
+  p.policy_network.parameters.resize(learning::parameter_count(p.policy_network.layer_sizes));
+  for (float& v : p.policy_network.parameters) v = n(rng);
+  p.value_network.layer_sizes = {observation_size, 1};
+  p.value_network.parameters.assign(observation_size + 1, 0.f);
+  p.normalizer.mean.assign(observation_size, 0.0);
+  p.normalizer.var.assign(observation_size, 0.01);
+  return p;
+}
+
+// What a cluster's recording shows: rod commands per agent and role, how far each rod moved,
+// and the simulator's resets.
+struct RecordingSummary {
+  std::map<std::string, std::set<int>> roles;  // agent id -> roles it commanded
+  std::map<std::string, int> commands;         // agent id -> rod commands
+  double lo[8], hi[8];
+  int resets = 0;
+  explicit RecordingSummary(const std::string& path) {
+    std::fill(lo, lo + 8, 1e9), std::fill(hi, hi + 8, -1e9);
+    recording::RecordingReader reader(path);
+    for (recording::pb::Sample s; reader.next(s);) {
+      const auto p = recording::payload_of(s);
+      if (!p) continue;
+      if (const auto* c = std::get_if<msg::RodCommands>(&*p)) {
+        ++commands[c->agent_id()];
+        for (const auto& r : c->rods()) roles[c->agent_id()].insert(r.role());
+      }
+      if (const auto* t = std::get_if<msg::TableState>(&*p)) {
+        for (int r = 0; r < 8; ++r) {
+          lo[r] = std::min(lo[r], t->rods()[r].lateral().position());
+          hi[r] = std::max(hi[r], t->rods()[r].lateral().position());
+        }
+        for (const auto& e : t->events())
+          resets += e.type() == static_cast<uint8_t>(sim2d::EventType::Reset);
+      }
+    }
+  }
+};
+
+// deploy/clusters/agent-dribble.yaml: the agent's midfield, episodes of the last lesson.
+TEST_F(Agent, DribbleClusterFileRunsThePolicy) {
+  const std::string policy = dir_ + "/dribble.pb";
+  learning::save_policy(policy, random_task_policy("dribble", 16, 1));
+  ChildProcess cluster(
+      {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-dribble.yaml",
+       "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy, "--set",
+       "DURATION_S=2", "--set", "EPISODE_S=1"},
+      log("up-dribble"));
+  ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
+  const RecordingSummary r(dir_ + "/agent-dribble-t.rec");
+  EXPECT_GT(r.commands.at("foos-agent.home"), 50) << cluster.output();
+  EXPECT_EQ(r.roles.at("foos-agent.home"), std::set<int>({2})) << cluster.output();
+  EXPECT_GT(r.hi[2] - r.lo[2], 0.01) << cluster.output();
+  EXPECT_GE(r.resets, 2) << cluster.output();  // the first episode and at least one more
+}
+
+// deploy/clusters/agent-forward-pass.yaml: two players, each through its side's control: the
+// agent passes with its midfield and receives with its attack, foos-opponent's paper policy
+// drives the away midfield.
+TEST_F(Agent, ForwardPassClusterFilePlaysTheAgentAgainstTheOpponentService) {
+  const std::string policy = dir_ + "/forward_pass.pb";
+  learning::save_policy(policy, random_task_policy("forward_pass", 24, 2));
+  ChildProcess cluster({bin("foos"), "up",
+                        std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-forward-pass.yaml",
+                        "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy,
+                        "--set", "DURATION_S=3", "--set", "OPPONENT=oscillating"},
+                       log("up-forward-pass"));
+  ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
+  const RecordingSummary r(dir_ + "/agent-forward-pass-t.rec");
+  EXPECT_GT(r.commands.at("foos-agent.home"), 50) << cluster.output();
+  EXPECT_EQ(r.roles.at("foos-agent.home"), std::set<int>({2, 3})) << cluster.output();
+  EXPECT_GT(r.commands.at("foos-opponent.away"), 50) << cluster.output();
+  // Its midfield plays, its other rods are held raised.
+  EXPECT_EQ(r.roles.at("foos-opponent.away"), std::set<int>({0, 1, 2, 3})) << cluster.output();
+  // The oscillating opponent sweeps its midfield; the agent's rods move.
+  EXPECT_GT(r.hi[6] - r.lo[6], 0.03) << cluster.output();
+  EXPECT_GT(r.hi[2] - r.lo[2] + r.hi[3] - r.lo[3], 0.01) << cluster.output();
+  EXPECT_GE(r.resets, 1) << cluster.output();
 }
 
 TEST_F(Agent, EvalReportsReturnsAndMetricsDeterministically) {

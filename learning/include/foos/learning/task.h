@@ -46,6 +46,8 @@ class Task {
   virtual std::vector<control::Role> controlled_roles() const = 0;
   // The task's extra inputs for the current episode (layout().extra values).
   virtual std::vector<float> extra_inputs() const { return {}; }
+  // Decisions after which an episode is truncated (0: none).
+  virtual int max_decisions() const { return 0; }
 
   // Curriculum (paper 001, 4.4): lessons 0 .. lessons()-1; set_lesson takes effect at the next
   // reset(). Tasks without lessons have one.
@@ -77,6 +79,7 @@ class RodTask : public Task {
   int side() const override { return side_; }
   ObservationLayout layout() const override { return history_.layout(); }
   std::vector<control::Role> controlled_roles() const override { return roles_; }
+  int max_decisions() const override { return max_steps_; }
   // The layout's frames, then extra_inputs().
   void observe(float* out) const override;
   const sim2d::TableState& state() const override { return state_; }
