@@ -249,32 +249,6 @@ TEST_F(Agent, BadPolicyFileEndsItWithTheFilesName) {
   EXPECT_NE(none.output().find(missing), std::string::npos) << none.output();
 }
 
-// deploy/clusters/agent-tick-tack.yaml as `foos up` runs it: the recording holds the agent's
-// commands and the rod they moved.
-TEST_F(Agent, ClusterFileRunsThePolicy) {
-  ChildProcess cluster(
-      {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-tick-tack.yaml",
-       "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy_, "--set",
-       "DURATION_S=2", "--set", "EPISODE_S=1"},
-      log("up"));
-  ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
-  recording::RecordingReader reader(dir_ + "/agent-tick-tack-t.rec");
-  int commands = 0;
-  double lo = 1e9, hi = -1e9;
-  for (recording::pb::Sample s; reader.next(s);) {
-    const auto p = recording::payload_of(s);
-    if (!p) continue;
-    if (const auto* c = std::get_if<msg::RodCommands>(&*p); c && c->agent_id() == "foos-agent.home")
-      ++commands;
-    if (const auto* t = std::get_if<msg::TableState>(&*p)) {
-      lo = std::min(lo, t->rods()[2].lateral().position());
-      hi = std::max(hi, t->rods()[2].lateral().position());
-    }
-  }
-  EXPECT_GT(commands, 50) << cluster.output();
-  EXPECT_GT(hi - lo, 0.01) << cluster.output();
-}
-
 // A policy for `task` (observation_size inputs, two ternary branches per rod) with random
 // weights and a unit normaliser: its greedy actions change with the observation.
 learning::Policy random_task_policy(const std::string& task, int observation_size, int rods) {
@@ -322,6 +296,20 @@ struct RecordingSummary {
     }
   }
 };
+
+// deploy/clusters/agent-tick-tack.yaml as `foos up` runs it: the recording holds the agent's
+// commands and the rod they moved.
+TEST_F(Agent, ClusterFileRunsThePolicy) {
+  ChildProcess cluster(
+      {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-tick-tack.yaml",
+       "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy_, "--set",
+       "DURATION_S=2", "--set", "EPISODE_S=1"},
+      log("up"));
+  ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
+  const RecordingSummary r(dir_ + "/agent-tick-tack-t.rec");
+  EXPECT_GT(r.commands.at("foos-agent.home"), 50) << cluster.output();
+  EXPECT_GT(r.hi[2] - r.lo[2], 0.01) << cluster.output();
+}
 
 // deploy/clusters/agent-dribble.yaml: the agent's midfield, episodes of the last lesson.
 TEST_F(Agent, DribbleClusterFileRunsThePolicy) {
