@@ -98,7 +98,9 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
       },
       30s))
       << log;
-  ASSERT_EQ(cluster.wait(120s), 0) << log;
+  // 90 s of table time: about 25 s of wall time on a quiet machine, 124 s seen with a training
+  // run sharing the two cores.
+  ASSERT_EQ(cluster.wait(300s), 0) << log;
   log = cluster.output();
   std::smatch resumed, final_score;
   ASSERT_TRUE(std::regex_search(
