@@ -31,6 +31,7 @@
 #include "foos/service/convert.h"
 #include "foos/service/player_input.h"
 #include "foos/service/service.h"
+#include "foos/service/table_reset.h"
 
 using namespace foos;
 
@@ -144,7 +145,7 @@ class Agent {
     service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions, " +
                             std::to_string(drops_.dropped_count()) + " dropped, " +
                             std::to_string(episodes_) + " episodes reset" +
-                            (resends_ ? " (" + std::to_string(resends_) + " resets sent again)"
+                            (reset_.resends() ? " (" + std::to_string(reset_.resends()) + " resets sent again)"
                                       : std::string()) +
                             input_.waits_timed_out());
     return 0;
@@ -209,21 +210,13 @@ class Agent {
       ball = nullptr;  // an estimate without a place is no ball
     input_.use_ball(state, ball);
     const control::PlayerView view = control::view_of(model_, state, side_);
-    if (o_.reset_episodes && reset_pending_) {
-      if (!reset_arrived(m)) {
-        // Hold until the simulator says the reset is in; say it again now and then (its
-        // sim_control reader may not have matched our writer yet).
-        if (m.time_s() - reset_sent_s_ >= kResendResetAfter_s) {
-          if (resends_++ == 0)
-            service::log(name_, "the reset of tick " + std::to_string(reset_tick_) +
-                                    " is not in after " + std::to_string(kResendResetAfter_s) +
-                                    " s of table time: sending it again (has foos-sim matched "
-                                    "this agent? --wait-players 1 makes it wait)");
-          send_reset(m.tick(), m.time_s());
-        }
+    if (o_.reset_episodes && reset_.pending()) {
+      // Hold until the simulator says the reset is in (TableReset sends it again meanwhile).
+      std::string what;
+      if (!reset_.arrived(m, &episode_start_s_, &what)) {
+        if (!what.empty()) service::log(name_, what);
         return publish(m.tick(), commands);
       }
-      reset_pending_ = false;
     }
     if (o_.reset_episodes && episode_over(view, m)) {
       reset_table(m.tick(), m.time_s());
@@ -278,50 +271,15 @@ class Agent {
     return view.ball.x_m < lo - margin || view.ball.x_m > hi + margin;
   }
 
-  // Whether `m` carries the simulator's Reset event of our latest reset (an earlier one that
-  // arrived late does not count: the latest would reset the table again).
-  bool reset_arrived(const msg::TableState& m) {
-    for (const sim2d::Event& e : service::events_of(m))
-      if (e.type == sim2d::EventType::Reset && e.value == static_cast<double>(reset_tick_)) {
-        // The episode's time counts from the reset: the next decision is its first.
-        episode_start_s_ = e.time_s;
-        return true;
-      }
-    return false;
-  }
-
   // The task's episode start for the next seed, as a sim_control reset; decisions hold until
-  // the simulator's Reset event for it arrives.
+  // the simulator's Reset event for it arrives (the episode's time counts from it).
   void reset_table(uint64_t tick, double time_s) {
     task_->reset(o_.episode_seed + episodes_);
     if (o_.extra.empty()) extra_ = task_->extra_inputs();
     ++episodes_;
     episode_started_ = true;
     fresh_history_ = true;
-    send_reset(tick, time_s);
-  }
-
-  // The task's start state as a sim_control reset with an ack of this tick, which the simulator
-  // applies before it steps.
-  void send_reset(uint64_t tick, double time_s) {
-    const sim2d::TableState& s = task_->state();
-    msg::SimControl c = registration();
-    c.kind(2);
-    c.tick(tick);
-    c.action(3);
-    c.ball_in_play(s.ball.in_play);
-    c.x_m(s.ball.x_m);
-    c.y_m(s.ball.y_m);
-    c.vx_mps(s.ball.vx_mps);
-    c.vy_mps(s.ball.vy_mps);
-    for (int r = 0; r < sim2d::kRods; ++r) {
-      c.rod_lateral_m()[r] = s.rods[r].lateral.position;
-      c.rod_angle_rad()[r] = s.rods[r].rotary.position;
-    }
-    control_writer_.write(c);
-    reset_pending_ = true;
-    reset_tick_ = tick;
-    reset_sent_s_ = time_s;
+    reset_.send(service::reset_message(registration(), task_->state(), tick), time_s);
     episode_start_s_ = time_s;
   }
 
@@ -365,16 +323,12 @@ class Agent {
   service::DropCounter drops_;
   bus::Participant participant_;
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> command_writer_;
-  bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
+  service::SimControlWriter control_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
+  service::TableReset reset_{control_writer_};
   std::mutex mutex_;
   bool fresh_history_ = true;
   bool episode_started_ = false;
-  // A reset sent whose Reset event has not come back: the agent holds.
-  static constexpr double kResendResetAfter_s = 0.5;
-  bool reset_pending_ = false;
-  uint64_t reset_tick_ = 0, resends_ = 0;
-  double reset_sent_s_ = 0;
   double episode_start_s_ = 0, last_time_s_ = 0;
   uint64_t decisions_ = 0, episodes_ = 0;
   // Last: no callback runs before the rest exists or after it is gone.

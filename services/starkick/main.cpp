@@ -13,8 +13,9 @@
 //
 // In lockstep it registers as a player of the home side, so its control waits for each of its
 // decisions; it answers every decision tick (an empty rod_command when nothing changes). Bad
-// input (a table_state with a non-finite number, a lost or non-finite ball estimate, a reset
-// the simulator did not apply) is dropped, counted and logged. After --trials trials it ends
+// input (a table_state with a non-finite number, a lost or non-finite ball estimate) is dropped,
+// counted and logged; after a reset it holds until the simulator's Reset event for it comes
+// back, sending it again every 0.5 s of table time (service::TableReset, as foos-agent does). After --trials trials it ends
 // by itself (status 0); SIGINT ends it cleanly between ticks.
 #include <cmath>
 #include <cstdio>
@@ -28,6 +29,7 @@
 #include "foos/config/yaml_config.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
+#include "foos/service/table_reset.h"
 #include "foos/starkick/experiment.h"
 #include "foos/starkick/files.h"
 
@@ -229,8 +231,15 @@ class StarKick {
                   " not finite; holding");
       return publish(m.tick(), control::RodCommand{});
     }
-    // A table state from before our reset (the reset lands before the simulator steps).
-    if (phase_ != Phase::Start && m.tick() <= reset_tick_) return publish(m.tick(), command);
+    if (phase_ == Phase::Resetting) {
+      // Hold until the simulator says the reset is in (TableReset sends it again meanwhile).
+      std::string what;
+      if (!reset_.arrived(m, &t0_, &what)) {
+        if (!what.empty()) service::log(name_, what);
+        return publish(m.tick(), control::RodCommand{});
+      }
+      phase_ = Phase::Waiting;
+    }
     for (const sim2d::Event& e : service::events_of(m)) events_.push_back(e);
     step(m, command);
     publish(m.tick(), command);
@@ -243,21 +252,7 @@ class StarKick {
     switch (phase_) {
       case Phase::Start:
         return reset_table(m, command);
-      case Phase::Resetting: {
-        // The reset is in when the rod waits at a_w and the ball runs from the pass point.
-        const double expect_x = config_.rig.pass.x_m + speed_ * (now - reset_time_s_);
-        if (m.ball().in_play() && std::abs(m.ball().x_m() - expect_x) < 0.03 &&
-            std::abs(rod.rotary().position() - record_.a_w_rad) < 0.05) {
-          phase_ = Phase::Waiting;
-          t0_ = reset_time_s_;
-        } else {
-          drops_.drop("table_state tick " + std::to_string(m.tick()) +
-                      ": the reset was not applied; resetting again");
-          reset_table(m, command);
-          return;
-        }
-      }
-        [[fallthrough]];
+      case Phase::Resetting:  // decide() waits for the reset
       case Phase::Waiting: {
         sample(m);
         const BallEstimate e = ball_estimate(m);
@@ -334,26 +329,13 @@ class StarKick {
     }
     track_.clear();
     events_.clear();
-    msg::SimControl c = registration();
-    c.kind(2);
-    c.tick(m.tick());
-    c.action(3);
-    c.ball_in_play(true);
-    c.x_m(config_.rig.pass.x_m);
-    c.y_m(config_.rig.pass.y_m);
-    c.vx_mps(speed_);
-    c.vy_mps(0.0);
-    for (int r = 0; r < sim2d::kRods; ++r) {
-      c.rod_lateral_m()[r] = 0.0;
-      c.rod_angle_rad()[r] = kRaised_rad;
-    }
-    c.rod_lateral_m()[kRod] = config_.rig.pass.y_m - figure_nominal_y();
-    c.rod_angle_rad()[kRod] = record_.a_w_rad;
-    c.rod_lateral_m()[kAwayGoalie] = config_.rig.goalie_lateral_m;
-    c.rod_angle_rad()[kAwayGoalie] = 0.0;
-    control_writer_.write(c);
-    reset_tick_ = m.tick();
-    reset_time_s_ = m.time_s();
+    sim2d::TableState s = sim2d::initial_state(model_);
+    for (int r = 0; r < sim2d::kRods; ++r) sim2d::place_rod(model_, s, r, 0.0, kRaised_rad);
+    sim2d::place_rod(model_, s, kRod, config_.rig.pass.y_m - figure_nominal_y(), record_.a_w_rad);
+    sim2d::place_rod(model_, s, kAwayGoalie, config_.rig.goalie_lateral_m, 0.0);
+    sim2d::place_ball(s, config_.rig.pass.x_m, config_.rig.pass.y_m, speed_, 0.0);
+    reset_.send(service::reset_message(registration(), s, m.tick()), m.time_s());
+    t0_ = m.time_s();
     phase_ = Phase::Resetting;
     command = control::RodCommand{};  // hold: nothing of the last trial runs on
   }
@@ -444,16 +426,16 @@ class StarKick {
   service::DropCounter drops_;
   bus::Participant participant_;
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> command_writer_;
-  bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
+  service::SimControlWriter control_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
+  service::TableReset reset_{control_writer_};
   std::mutex mutex_;
   Phase phase_ = Phase::Start;
   TrialRecord record_;
   std::vector<LockTrackSample> track_;
   std::vector<sim2d::Event> events_;
-  double speed_ = 0, reset_time_s_ = 0, t0_ = 0, t_turn_ = 0, settle_from_ = 0;
+  double speed_ = 0, t0_ = 0, t_turn_ = 0, settle_from_ = 0;
   double kick_t0_ = 0, kick_lateral0_ = 0, kick_angle0_ = 0, next_feedback_s_ = 0;
-  uint64_t reset_tick_ = 0;
   double last_time_s_ = 0;
   bool stopped_ = false, done_ = false;
   std::optional<msg::BallEstimate> ball_;

@@ -298,12 +298,14 @@ struct RecordingSummary {
 };
 
 // deploy/clusters/agent-tick-tack.yaml as `foos up` runs it: the recording holds the agent's
-// commands and the rod they moved.
+// commands and the rod they moved. 4 s of table time, 200 decisions: the recorder's reader of
+// the (volatile) rod_command topic may match the agent's writer a second or more of table time
+// after the table started (34 of 100 recorded once in 2 s).
 TEST_F(Agent, ClusterFileRunsThePolicy) {
   ChildProcess cluster(
       {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-tick-tack.yaml",
        "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy_, "--set",
-       "DURATION_S=2", "--set", "EPISODE_S=1"},
+       "DURATION_S=4", "--set", "EPISODE_S=1"},
       log("up"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-tick-tack-t.rec");
@@ -318,7 +320,7 @@ TEST_F(Agent, DribbleClusterFileRunsThePolicy) {
   ChildProcess cluster(
       {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-dribble.yaml",
        "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy, "--set",
-       "DURATION_S=2", "--set", "EPISODE_S=1"},
+       "DURATION_S=4", "--set", "EPISODE_S=1"},
       log("up-dribble"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-dribble-t.rec");
@@ -337,7 +339,7 @@ TEST_F(Agent, ForwardPassClusterFilePlaysTheAgentAgainstTheOpponentService) {
   ChildProcess cluster({bin("foos"), "up",
                         std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-forward-pass.yaml",
                         "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy,
-                        "--set", "DURATION_S=3", "--set", "OPPONENT=oscillating"},
+                        "--set", "DURATION_S=4", "--set", "OPPONENT=oscillating"},
                        log("up-forward-pass"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-forward-pass-t.rec");
