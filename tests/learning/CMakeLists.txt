@@ -13,6 +13,11 @@ add_executable(test_learning
 target_link_libraries(test_learning PRIVATE foos_learning GTest::gtest_main)
 gtest_discover_tests(test_learning DISCOVERY_TIMEOUT 30)
 
+add_executable(test_shipped_policies test_shipped_policies.cpp)
+target_link_libraries(test_shipped_policies PRIVATE foos_learning GTest::gtest_main)
+target_compile_definitions(test_shipped_policies PRIVATE FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_shipped_policies DISCOVERY_TIMEOUT 30)
+
 add_executable(test_train_command test_train_command.cpp)
 target_link_libraries(test_train_command PRIVATE foos_learning GTest::gtest_main)
 target_compile_definitions(test_train_command PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
