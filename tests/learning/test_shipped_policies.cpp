@@ -30,6 +30,8 @@ const Shipped kShipped[] = {
     {"dribble_discrete.pb", 2, "dribbles", 0.83},
 };
 
+void PrintTo(const Shipped& s, std::ostream* os) { *os << s.file; }
+
 std::unique_ptr<Task> task_for(const Policy& p, int lesson) {
   static const sim2d::TableModel model = sim2d::build_model(sim2d::TableConfig::defaults());
   Hyperparameters hp;
