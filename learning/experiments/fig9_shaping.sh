@@ -19,16 +19,17 @@ for agent in plain shaped; do
     --csv "$runs/eval_$agent.csv" | tee "$runs/eval_$agent.txt"
 done
 summary="$runs/summary.csv"
-echo "metric,plain,shaped,change_percent" > "$summary"
+echo "metric,label,plain,shaped,change_percent" > "$summary"
 for m in passer_lateral_speed_mps passer_angular_speed_radps receiver_lateral_speed_mps \
          receiver_angular_speed_radps ball_speed_after_catch_mps success; do
   where=""
   [ "$m" = ball_speed_after_catch_mps ] && where=success  # after a catch only
   a=$(column_mean "$runs/eval_plain.csv" "$m" $where)
   b=$(column_mean "$runs/eval_shaped.csv" "$m" $where)
-  echo "$m,$a,$b,$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.1f", a != 0 ? 100 * (b - a) / a : 0 }')" >> "$summary"
+  label=$(echo "$m" | sed -e 's/_mps$//' -e 's/_radps$//' -e 's/_speed//' -e 's/_after_catch/ after catch/' -e 's/_/ /g')
+  echo "$m,$label,$a,$b,$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.1f", a != 0 ? 100 * (b - a) / a : 0 }')" >> "$summary"
 done
 cat "$summary"
-"$foos" plot bars "$here/docs/fig9_shaping.png" --category metric \
+"$foos" plot bars "$here/docs/fig9_shaping.png" --category label \
   --series "$summary:change with shaping (%):change_percent" \
   --title "Reward shaping: change of the mean speeds (100 episodes each)" --ylabel "change (%)"
