@@ -280,7 +280,6 @@ class Agent {
     episode_started_ = true;
     fresh_history_ = true;
     reset_.send(service::reset_message(registration(), task_->state(), tick), time_s);
-    episode_start_s_ = time_s;
   }
 
   void log_action(const msg::TableState& m, const learning::Action& a) {

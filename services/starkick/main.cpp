@@ -335,7 +335,6 @@ class StarKick {
     sim2d::place_rod(model_, s, kAwayGoalie, config_.rig.goalie_lateral_m, 0.0);
     sim2d::place_ball(s, config_.rig.pass.x_m, config_.rig.pass.y_m, speed_, 0.0);
     reset_.send(service::reset_message(registration(), s, m.tick()), m.time_s());
-    t0_ = m.time_s();
     phase_ = Phase::Resetting;
     command = control::RodCommand{};  // hold: nothing of the last trial runs on
   }
