@@ -24,3 +24,8 @@ target_include_directories(foos_sim2d SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 add_library(foos_scenario STATIC src/scenario.cpp)
 target_include_directories(foos_scenario PUBLIC include)
 target_link_libraries(foos_scenario PUBLIC foos_sim2d foos_control)
+
+# Which balls a figure held still catches, by rod angle and ball speed (docs/results.md, Fig. 8).
+add_executable(catch_map src/catch_map.cpp)
+target_link_libraries(catch_map PRIVATE foos_sim2d)
+set_target_properties(catch_map PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

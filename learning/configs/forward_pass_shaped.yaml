@@ -19,7 +19,7 @@ behaviors:
       normalize: true
     reward_signals:
       extrinsic:
-        gamma: 0.99
+        gamma: 0.995        # ML-Agents' top; the catch pays 100 decisions after the arrival
         strength: 1.0
     max_steps: 60.0e6        # paper
     time_horizon: 128

@@ -20,8 +20,13 @@ constexpr Signal kSignals[] = {Signal::OpponentTouch, Signal::OutOfPlay,    Sign
                                Signal::BallAhead,     Signal::BallDead,     Signal::StepLimit};
 
 // Reward sizes: the paper gives none for its Fig. 5; the pass, the ball reaching the receiver
-// and the catch pay in increasing amounts (together +5), every failure -1, the timeout 0.
-constexpr double kPassReward = 1.0, kReceiveReward = 1.0, kCatchReward = 3.0, kFailReward = -1.0;
+// and the catch pay in increasing amounts (together +5), every failure -1, the timeout 0, and a
+// missed catch -2: it takes the reception's +1 back, so that a pass the receiver cannot hold
+// (a hard pass under or off its figures) nets 0, no more than a timeout. With -1 it netted +1,
+// a sure reward that kept the agents on hard passes (lesson 0, 4 M steps, gamma 0.99: success
+// 0.39 with -1; 0.57-0.62 with -2 and gamma 0.995; docs/results.md, Fig. 8).
+constexpr double kPassReward = 1.0, kReceiveReward = 1.0, kCatchReward = 3.0, kFailReward = -1.0,
+                 kMissedCatchReward = -2.0;
 
 }  // namespace
 
@@ -38,8 +43,8 @@ const std::vector<ForwardPassTask::Transition>& ForwardPassTask::transitions() {
       {State::Passed, Signal::AtReceiver, State::Received, kReceiveReward},
       {State::Passed, Signal::BallDead, State::Lost, kFailReward},
       {State::Passed, Signal::StepLimit, State::Timeout, 0.0},
-      {State::Received, Signal::OutOfPlay, State::MissedCatch, kFailReward},
-      {State::Received, Signal::LeftReceiver, State::MissedCatch, kFailReward},
+      {State::Received, Signal::OutOfPlay, State::MissedCatch, kMissedCatchReward},
+      {State::Received, Signal::LeftReceiver, State::MissedCatch, kMissedCatchReward},
       {State::Received, Signal::Held, State::Caught, kCatchReward},
       {State::Received, Signal::StepLimit, State::Timeout, 0.0},
   };
@@ -161,6 +166,8 @@ std::vector<std::string> ForwardPassTask::metric_names() const {
           "passes",
           "opponent",
           "ball_speed_after_catch_mps",
+          "arrival_speed_mps",
+          "missed_through",
           "passer_lateral_speed_mps",
           "passer_angular_speed_radps",
           "receiver_lateral_speed_mps",
@@ -180,6 +187,8 @@ std::vector<double> ForwardPassTask::metrics() const {
           double(passes_),
           opponent,
           after_catch_steps_ > 0 ? ball_after_catch_sum_ / after_catch_steps_ : 0.0,
+          arrival_speed_mps_,
+          double(missed_through_),
           passer_lateral_sum_ / n,
           passer_angular_sum_ / n,
           receiver_lateral_sum_ / n,
@@ -259,6 +268,8 @@ void ForwardPassTask::reset(uint64_t seed) {
   received_at_s_ = 0;
   slow_since_s_ = -1;
   passes_ = 0;
+  arrival_speed_mps_ = 0;
+  missed_through_ = false;
   passer_lateral_sum_ = passer_angular_sum_ = receiver_lateral_sum_ = receiver_angular_sum_ = 0;
   physics_steps_ = after_catch_steps_ = 0;
   ball_after_catch_sum_ = 0;
@@ -276,7 +287,12 @@ bool ForwardPassTask::fire(Signal signal, double& reward) {
     fsm_ = t.to;
     reward += t.reward;
     if (t.to == State::Passed) ++passes_;
-    if (t.to == State::Received) received_at_s_ = state_.time_s;
+    if (t.to == State::Received) {
+      received_at_s_ = state_.time_s;
+      arrival_speed_mps_ = std::hypot(state_.ball.vx_mps, state_.ball.vy_mps);
+    }
+    if (t.to == State::MissedCatch)
+      missed_through_ = side_x(state_.ball.x_m) > side_x(model_.rods[receiver_].x_m);
     return true;
   }
   return false;

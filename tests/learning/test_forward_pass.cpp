@@ -167,7 +167,7 @@ TEST(ForwardPass, ACatchHeldForTwoSecondsPaysTheCatchReward) {
   EXPECT_DOUBLE_EQ(ForwardPassTask::Config{}.catch_hold_s, 2.0);
 }
 
-// A ball that rolls under the lifted receiver: received (+1), then it leaves (-1).
+// A ball that rolls under the lifted receiver: received (+1), then it leaves (-2).
 TEST(ForwardPass, ABallThroughTheReceiverIsAMissedCatch) {
   ForwardPassTask task(model(), config(0));
   task.reset(6);
@@ -181,8 +181,32 @@ TEST(ForwardPass, ABallThroughTheReceiverIsAMissedCatch) {
   const double total = run_out(task, &last);
   EXPECT_TRUE(last.terminal);
   EXPECT_EQ(task.pass_state(), State::MissedCatch);
-  EXPECT_DOUBLE_EQ(total, 0.0);
+  EXPECT_DOUBLE_EQ(total, -1.0);
   EXPECT_EQ(metric(task, "missed_catch"), 1.0);
+  EXPECT_EQ(metric(task, "missed_through"), 1.0);
+  // 2 cm of rolling resistance at most before it arrives
+  EXPECT_NEAR(metric(task, "arrival_speed_mps"), 2.0, 0.01);
+}
+
+// Faster than the foot's capture speed, a ball bounces off the hanging receiver (restitution
+// 0.5) and leaves its reach backward: a missed catch that did not go through.
+TEST(ForwardPass, ABallBouncingOffTheReceiverIsAMissedCatchBackward) {
+  ForwardPassTask task(model(), config(0));
+  task.reset(6);
+  sim2d::TableState& s = task.mutable_state();
+  const int receiver = task.receiver_rod();
+  sim2d::place_rod(model(), s, receiver, 0.0, 0.0);
+  const double y = sim2d::figure_y(model(), s, model().rods[receiver].first_figure + 1);
+  sim2d::place_ball(s, model().rods[receiver].x_m - model().reach_x_m - 0.02, y, 3.0, 0.0);
+  task.set_pass_state(State::Passed);
+  task.restart_history();
+  StepResult last;
+  run_out(task, &last);
+  EXPECT_TRUE(last.terminal);
+  EXPECT_EQ(task.pass_state(), State::MissedCatch);
+  EXPECT_EQ(metric(task, "missed_through"), 0.0);
+  EXPECT_NEAR(metric(task, "arrival_speed_mps"), 3.0, 0.01);
+  EXPECT_GT(metric(task, "arrival_speed_mps"), model().config.pin.capture_speed_mps);
 }
 
 TEST(ForwardPass, ALostBallEndsTheEpisode) {

@@ -118,6 +118,8 @@ class ForwardPassTask : public RodTask {
   double received_at_s_ = 0;
   double slow_since_s_ = -1;  // < 0: the ball is not slow
   int passes_ = 0;
+  double arrival_speed_mps_ = 0;  // the ball's speed as it reached the receiver
+  bool missed_through_ = false;   // the missed catch left ahead of the receiver (under or past it)
   // metrics: sums over physics steps (rod speeds) and decision steps (ball after the catch)
   double passer_lateral_sum_ = 0, passer_angular_sum_ = 0;
   double receiver_lateral_sum_ = 0, receiver_angular_sum_ = 0;
