@@ -288,6 +288,23 @@ TEST_F(Pin, FastBallBouncesOffTheFoot) {
   EXPECT_LT(state.ball.vx_mps, 0);
 }
 
+// The capture speed is a sharp limit: a ball arriving 10 % under it is held by the lock, 10 %
+// over it bounces off (the forward pass's receiver can hold no pass faster than this with a
+// figure held still: `catch_map`).
+TEST_F(Pin, TheCaptureSpeedSeparatesHeldFromBouncedBalls) {
+  const double capture = model.config.pin.capture_speed_mps;
+  for (double factor : {0.9, 1.1}) {
+    state = initial_state(model);
+    events.clear();
+    raise_all_rods();
+    place_rod(model, state, kHomeAttack, 0.0, 0.9);
+    place_ball(state, 0.10, 0.0, factor * capture, 0.0);
+    run(0.3);
+    EXPECT_EQ(count(EventType::Pinned), factor < 1 ? 1 : 0) << factor;
+    if (factor > 1) EXPECT_LT(state.ball.vx_mps, 0) << "bounced back";
+  }
+}
+
 TEST_F(Pin, BallRunningIntoTheToeFromInFrontIsNotPinned) {
   // The toe meets the ball's upper front: a contact outside the friction cone pushes it back.
   raise_all_rods();
