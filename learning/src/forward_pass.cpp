@@ -168,6 +168,7 @@ std::vector<std::string> ForwardPassTask::metric_names() const {
           "ball_speed_after_catch_mps",
           "arrival_speed_mps",
           "missed_through",
+          "caught_pinned",
           "passer_lateral_speed_mps",
           "passer_angular_speed_radps",
           "receiver_lateral_speed_mps",
@@ -189,6 +190,7 @@ std::vector<double> ForwardPassTask::metrics() const {
           after_catch_steps_ > 0 ? ball_after_catch_sum_ / after_catch_steps_ : 0.0,
           arrival_speed_mps_,
           double(missed_through_),
+          double(caught_pinned_),
           passer_lateral_sum_ / n,
           passer_angular_sum_ / n,
           receiver_lateral_sum_ / n,
@@ -270,6 +272,7 @@ void ForwardPassTask::reset(uint64_t seed) {
   passes_ = 0;
   arrival_speed_mps_ = 0;
   missed_through_ = false;
+  caught_pinned_ = false;
   passer_lateral_sum_ = passer_angular_sum_ = receiver_lateral_sum_ = receiver_angular_sum_ = 0;
   physics_steps_ = after_catch_steps_ = 0;
   ball_after_catch_sum_ = 0;
@@ -290,6 +293,11 @@ bool ForwardPassTask::fire(Signal signal, double& reward) {
     if (t.to == State::Received) {
       received_at_s_ = state_.time_s;
       arrival_speed_mps_ = std::hypot(state_.ball.vx_mps, state_.ball.vy_mps);
+    }
+    if (t.to == State::Caught) {
+      const sim2d::RodModel& r = model_.rods[receiver_];
+      const int f = state_.ball.pinned_by;
+      caught_pinned_ = f >= r.first_figure && f < r.first_figure + r.figure_count;
     }
     if (t.to == State::MissedCatch)
       missed_through_ = side_x(state_.ball.x_m) > side_x(model_.rods[receiver_].x_m);

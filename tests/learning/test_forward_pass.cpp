@@ -163,8 +163,28 @@ TEST(ForwardPass, ACatchHeldForTwoSecondsPaysTheCatchReward) {
     EXPECT_NEAR(total, 1.0 + 3.0 + still, 1e-9) << shaping;
     EXPECT_EQ(metric(task, "success"), 1.0);
     EXPECT_EQ(metric(task, "ball_speed_after_catch_mps"), 0.0);
+    EXPECT_EQ(metric(task, "caught_pinned"), 0.0);  // at rest in the reach, no figure on it
   }
   EXPECT_DOUBLE_EQ(ForwardPassTask::Config{}.catch_hold_s, 2.0);
+}
+
+// A slow ball rolling into the foot of the receiver's middle figure, tilted forward (Star-Kick's
+// lock): pinned on arrival, held, a catch with the ball pinned.
+TEST(ForwardPass, ALockedBallIsAPinnedCatch) {
+  ForwardPassTask task(model(), config(0));
+  task.reset(5);
+  sim2d::TableState& s = task.mutable_state();
+  const int receiver = task.receiver_rod();
+  sim2d::place_rod(model(), s, receiver, 0.0, 0.9);
+  const double y = sim2d::figure_y(model(), s, model().rods[receiver].first_figure + 1);
+  sim2d::place_ball(s, model().rods[receiver].x_m - model().reach_x_m - 0.02, y, 0.5, 0.0);
+  task.set_pass_state(State::Passed);
+  task.restart_history();
+  StepResult last;
+  run_out(task, &last);
+  EXPECT_EQ(task.pass_state(), State::Caught);
+  EXPECT_EQ(metric(task, "caught_pinned"), 1.0);
+  EXPECT_NEAR(metric(task, "arrival_speed_mps"), 0.5, 0.01);
 }
 
 // A ball that rolls under the lifted receiver: received (+1), then it leaves (-2).

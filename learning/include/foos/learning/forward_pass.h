@@ -120,6 +120,7 @@ class ForwardPassTask : public RodTask {
   int passes_ = 0;
   double arrival_speed_mps_ = 0;  // the ball's speed as it reached the receiver
   bool missed_through_ = false;   // the missed catch left ahead of the receiver (under or past it)
+  bool caught_pinned_ = false;    // a receiver's figure pinned the ball as the catch completed
   // metrics: sums over physics steps (rod speeds) and decision steps (ball after the catch)
   double passer_lateral_sum_ = 0, passer_angular_sum_ = 0;
   double receiver_lateral_sum_ = 0, receiver_angular_sum_ = 0;
