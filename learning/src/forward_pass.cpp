@@ -23,8 +23,8 @@ constexpr Signal kSignals[] = {Signal::OpponentTouch, Signal::OutOfPlay,    Sign
 // and the catch pay in increasing amounts (together +5), every failure -1, the timeout 0, and a
 // missed catch -2: it takes the reception's +1 back, so that a pass the receiver cannot hold
 // (a hard pass under or off its figures) nets 0, no more than a timeout. With -1 it netted +1,
-// a sure reward that kept the agents on hard passes (lesson 0, 4 M steps, gamma 0.99: success
-// 0.39 with -1; 0.57-0.62 with -2 and gamma 0.995; docs/results.md, Fig. 8).
+// a sure reward that kept the agents on hard passes (lesson 0 alone, 4 M steps: greedy success
+// 0.41 with -1 and gamma 0.99, 0.60 with -2 and gamma 0.995; docs/results.md, Fig. 8).
 constexpr double kPassReward = 1.0, kReceiveReward = 1.0, kCatchReward = 3.0, kFailReward = -1.0,
                  kMissedCatchReward = -2.0;
 
