@@ -369,15 +369,17 @@ void random_returns(int episodes, bool check) {
     for (int e = 0; e < episodes; ++e) {
       task.reset(1000 + e);
       double ret = 0;
+      bool rewarded = false;  // some decision paid (a pass's +1 and a miss's -2 can sum to 0)
       StepResult r;
       while (!r.terminal && !r.truncated) {
         Action a;
         for (int k = 0; k < 2 * task.controlled_rods(); ++k) a.discrete.push_back(int(rng() % 3));
         r = task.step(a);
         ret += r.reward;
+        rewarded = rewarded || r.reward != 0;
       }
       sum += ret;
-      nonzero += ret != 0;
+      nonzero += rewarded;
       const auto names = task.metric_names();
       const auto values = task.metrics();
       for (size_t i = 0; i < names.size(); ++i) metric_sums[names[i]] += values[i];
@@ -388,7 +390,7 @@ void random_returns(int episodes, bool check) {
     for (const auto& [name, value] : metric_sums)
       summary += name + "=" + std::to_string(value / episodes) + " ";
     ::testing::Test::RecordProperty(key + "_mean_metrics", summary);
-    std::printf("%s: mean return %.3f over %d episodes, %d non-zero; %s\n", key.c_str(),
+    std::printf("%s: mean return %.3f over %d episodes, %d rewarded; %s\n", key.c_str(),
                 sum / episodes, episodes, nonzero, summary.c_str());
     if (check) {
       EXPECT_GT(nonzero, 0) << key;
