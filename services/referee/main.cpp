@@ -95,7 +95,17 @@ class Referee {
     auto last_status = Clock::now();
     uint64_t ticks = 0, last_ticks = 0;
     std::vector<sim2d::Event> events;
+    int announced_to = control_writer_.matched();  // sim_control readers at the registration
+    auto last_announce = Clock::now();
     while (!bus::Shutdown::requested()) {
+      // Again whenever a sim_control reader matches, and every 2 s: a registration written
+      // before the simulator's reader matched is lost (volatile), and a restarted referee that
+      // the simulator never registered was seen to stall a lockstep match.
+      if (control_writer_.matched() != announced_to || Clock::now() - last_announce > std::chrono::seconds(2)) {
+        announced_to = control_writer_.matched();
+        last_announce = Clock::now();
+        ack(UINT64_MAX, {});
+      }
       msg::TableState m;
       if (!states_.pop(m, std::chrono::milliseconds(200))) {
         ack(UINT64_MAX, {});
