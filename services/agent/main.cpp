@@ -28,6 +28,7 @@
 #include "foos/control/players.h"
 #include "foos/learning/policy_runner.h"
 #include "foos/learning/task_factory.h"
+#include "foos/service/announcer.h"
 #include "foos/service/convert.h"
 #include "foos/service/player_input.h"
 #include "foos/service/service.h"
@@ -113,20 +114,11 @@ class Agent {
                             (o_.stochastic ? "stochastic" : "greedy") + ") on " + rods + " from " +
                             "the " + input_.ball_name() +
                             (o_.reset_episodes ? ", resetting episodes" : ""));
-    auto last_announce = std::chrono::steady_clock::now() - std::chrono::seconds(10);
     auto last_diag = std::chrono::steady_clock::now();
-    int announced_to = -1;  // sim_control readers matched at the last announcement
+    service::Announcer announcer;
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
       const auto now = std::chrono::steady_clock::now();
-      // Also at once when a reader (the control, the simulator) matches: a registration written
-      // before the control's reader matched is lost (volatile), and in lockstep the table would
-      // run on for 2 s without this player.
-      if (now - last_announce > std::chrono::seconds(2) ||
-          control_writer_.matched() != announced_to) {
-        announced_to = control_writer_.matched();
-        control_writer_.write(registration());
-        last_announce = now;
-      }
+      if (announcer.due(control_writer_.matched(), now)) control_writer_.write(registration());
       std::lock_guard lock(mutex_);
       if (now - last_diag > std::chrono::seconds(1)) {
         diagnostics_writer_.write(

@@ -9,6 +9,7 @@
 #include "foos/bus/bus.h"
 #include "foos/control/players_classic.h"
 #include "foos/control/policy_paper.h"
+#include "foos/service/announcer.h"
 #include "foos/service/convert.h"
 #include "foos/service/player_input.h"
 #include "foos/service/service.h"
@@ -63,17 +64,9 @@ class Opponent {
         name_, "playing " + player_->name() + " for " + o_.side + " on the " + input_.ball_name());
     // Announces every 2 s for late controls; a state left waiting for its ball estimate is
     // decided on the latest one after ball_wait_s.
-    // Also at once when a sim_control reader matches: a registration written before the
-    // control's reader matched is lost (volatile topic).
-    auto last_announce = std::chrono::steady_clock::now();
-    int announced_to = control_writer_.matched();
+    service::Announcer announcer;  // also at once when a sim_control reader matches
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
-      if (std::chrono::steady_clock::now() - last_announce > std::chrono::seconds(2) ||
-          control_writer_.matched() != announced_to) {
-        announced_to = control_writer_.matched();
-        announce();
-        last_announce = std::chrono::steady_clock::now();
-      }
+      if (announcer.due(control_writer_.matched())) announce();
       std::lock_guard lock(mutex_);
       input_.poll(std::chrono::steady_clock::now());
     }

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "foos/bus/bus.h"
+#include "foos/service/announcer.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
 #include "foos/sim2d/match.h"
@@ -91,26 +92,15 @@ class Referee {
     service::log(kName, "table " + o_.common.table_id + ": first to " +
                             std::to_string(rules_.first_to) + ", " +
                             std::to_string(rules_.time_limit_s) + " s");
-    ack(UINT64_MAX, {});  // register
     auto last_status = Clock::now();
     uint64_t ticks = 0, last_ticks = 0;
     std::vector<sim2d::Event> events;
-    int announced_to = control_writer_.matched();  // sim_control readers at the registration
-    auto last_announce = Clock::now();
+    // A restarted referee the simulator never registered was seen to stall a lockstep match.
+    service::Announcer announcer;
     while (!bus::Shutdown::requested()) {
-      // Again whenever a sim_control reader matches, and every 2 s: a registration written
-      // before the simulator's reader matched is lost (volatile), and a restarted referee that
-      // the simulator never registered was seen to stall a lockstep match.
-      if (control_writer_.matched() != announced_to || Clock::now() - last_announce > std::chrono::seconds(2)) {
-        announced_to = control_writer_.matched();
-        last_announce = Clock::now();
-        ack(UINT64_MAX, {});
-      }
+      if (announcer.due(control_writer_.matched())) ack(UINT64_MAX, {});  // register
       msg::TableState m;
-      if (!states_.pop(m, std::chrono::milliseconds(200))) {
-        ack(UINT64_MAX, {});
-        continue;
-      }
+      if (!states_.pop(m, std::chrono::milliseconds(200))) continue;
       if (m.table_id() != o_.common.table_id) continue;
       // A saved state younger than the simulator's clock is another run's (an aborted match
       // whose simulator was restarted too): start afresh.

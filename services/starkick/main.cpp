@@ -27,6 +27,7 @@
 
 #include "foos/bus/bus.h"
 #include "foos/config/yaml_config.h"
+#include "foos/service/announcer.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
 #include "foos/service/table_reset.h"
@@ -108,19 +109,11 @@ class StarKick {
                             std::to_string(lock_.x_w() * 1000) + " mm, ball from " +
                             (o_.ball == "vision" ? "foos/ball" : "table_state") + ", " +
                             (o_.trials ? std::to_string(o_.trials) + " trials" : "until stopped"));
-    auto last_announce = std::chrono::steady_clock::now() - std::chrono::seconds(10);
     auto last_diag = std::chrono::steady_clock::now();
-    int announced_to = -1;
+    service::Announcer announcer;
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
       const auto now = std::chrono::steady_clock::now();
-      // At once when a sim_control reader matches (a registration written before the control's
-      // reader matched is lost), and every 2 s.
-      if (now - last_announce > std::chrono::seconds(2) ||
-          control_writer_.matched() != announced_to) {
-        announced_to = control_writer_.matched();
-        control_writer_.write(registration());
-        last_announce = now;
-      }
+      if (announcer.due(control_writer_.matched(), now)) control_writer_.write(registration());
       if (now - last_diag > std::chrono::seconds(1)) {
         std::lock_guard lock(mutex_);
         diagnostics_writer_.write(
