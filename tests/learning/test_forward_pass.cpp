@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -168,18 +169,25 @@ TEST(ForwardPass, ACatchHeldForTwoSecondsPaysTheCatchReward) {
   EXPECT_DOUBLE_EQ(ForwardPassTask::Config{}.catch_hold_s, 2.0);
 }
 
+// After a pass: the receiver at rest at `angle`, a ball rolling at `speed` toward it from 2 cm
+// short of its reach, straight at its middle figure (or at the table's y `y` when given).
+void pass_at_receiver(ForwardPassTask& task, double angle, double speed,
+                      std::optional<double> y = std::nullopt) {
+  sim2d::TableState& s = task.mutable_state();
+  const int receiver = task.receiver_rod();
+  sim2d::place_rod(model(), s, receiver, 0.0, angle);
+  const double lane = y ? *y : sim2d::figure_y(model(), s, model().rods[receiver].first_figure + 1);
+  sim2d::place_ball(s, model().rods[receiver].x_m - model().reach_x_m - 0.02, lane, speed, 0.0);
+  task.set_pass_state(State::Passed);
+  task.restart_history();
+}
+
 // A slow ball rolling into the foot of the receiver's middle figure, tilted forward (Star-Kick's
 // lock): pinned on arrival, held, a catch with the ball pinned.
 TEST(ForwardPass, ALockedBallIsAPinnedCatch) {
   ForwardPassTask task(model(), config(0));
   task.reset(5);
-  sim2d::TableState& s = task.mutable_state();
-  const int receiver = task.receiver_rod();
-  sim2d::place_rod(model(), s, receiver, 0.0, 0.9);
-  const double y = sim2d::figure_y(model(), s, model().rods[receiver].first_figure + 1);
-  sim2d::place_ball(s, model().rods[receiver].x_m - model().reach_x_m - 0.02, y, 0.5, 0.0);
-  task.set_pass_state(State::Passed);
-  task.restart_history();
+  pass_at_receiver(task, 0.9, 0.5);
   StepResult last;
   run_out(task, &last);
   EXPECT_EQ(task.pass_state(), State::Caught);
@@ -191,12 +199,7 @@ TEST(ForwardPass, ALockedBallIsAPinnedCatch) {
 TEST(ForwardPass, ABallThroughTheReceiverIsAMissedCatch) {
   ForwardPassTask task(model(), config(0));
   task.reset(6);
-  sim2d::TableState& s = task.mutable_state();
-  const int receiver = task.receiver_rod();
-  sim2d::place_rod(model(), s, receiver, 0.0, M_PI / 2);
-  sim2d::place_ball(s, model().rods[receiver].x_m - model().reach_x_m - 0.02, 0.05, 2.0, 0.0);
-  task.set_pass_state(State::Passed);
-  task.restart_history();
+  pass_at_receiver(task, M_PI / 2, 2.0, 0.05);
   StepResult last;
   const double total = run_out(task, &last);
   EXPECT_TRUE(last.terminal);
@@ -213,13 +216,7 @@ TEST(ForwardPass, ABallThroughTheReceiverIsAMissedCatch) {
 TEST(ForwardPass, ABallBouncingOffTheReceiverIsAMissedCatchBackward) {
   ForwardPassTask task(model(), config(0));
   task.reset(6);
-  sim2d::TableState& s = task.mutable_state();
-  const int receiver = task.receiver_rod();
-  sim2d::place_rod(model(), s, receiver, 0.0, 0.0);
-  const double y = sim2d::figure_y(model(), s, model().rods[receiver].first_figure + 1);
-  sim2d::place_ball(s, model().rods[receiver].x_m - model().reach_x_m - 0.02, y, 3.0, 0.0);
-  task.set_pass_state(State::Passed);
-  task.restart_history();
+  pass_at_receiver(task, 0.0, 3.0);
   StepResult last;
   run_out(task, &last);
   EXPECT_TRUE(last.terminal);
