@@ -62,9 +62,11 @@ std::optional<CommandResult> check_range(const std::string& field, double v, con
   return refuse(field, std::string(what) + " must be in [-1, 1] (got " + format_number(v) + ")");
 }
 
+// Paper 001's ternary choice at its power level dial: -p, 0 (hold) or +p with p in (0, 1].
 std::optional<CommandResult> check_discrete(const std::string& field, double v) {
-  if (v == -1 || v == 0 || v == 1) return std::nullopt;
-  return refuse(field, "discrete value must be -1, 0 or +1 (got " + format_number(v) + ")");
+  if (std::abs(v) <= 1) return std::nullopt;
+  return refuse(field, "discrete value must be 0 (hold) or a power level in [-1, +1] (got " +
+                           format_number(v) + ")");
 }
 
 std::optional<CommandResult> check(const RodCommand& c) {

@@ -11,8 +11,10 @@
 #include <fstream>
 #include <iterator>
 #include <numeric>
+#include <utility>
 
 #include "checkpoint.pb.h"
+#include "foos/config/yaml_config.h"
 
 namespace foos::learning {
 
@@ -99,6 +101,8 @@ void to_pb(const Policy& p, pb::Policy* out) {
   assign(norm->mutable_mean(), p.normalizer.mean);
   assign(norm->mutable_var(), p.normalizer.var);
   assign(out->mutable_log_std(), p.log_std);
+  out->set_discrete_lateral_power(p.discrete_power.lateral);
+  out->set_discrete_rotary_power(p.discrete_power.rotary);
 }
 
 void to_pb(const AdamState& a, pb::AdamState* out) {
@@ -162,6 +166,9 @@ Policy from_pb(const pb::Policy& p, const std::string& path) {
   out.normalizer.mean = to_vector<double>(p.observation_normalizer().mean());
   out.normalizer.var = to_vector<double>(p.observation_normalizer().var());
   out.log_std = to_vector<float>(p.log_std());
+  // 0: a file from before the power levels existed, which played at full power.
+  out.discrete_power.lateral = p.discrete_lateral_power() == 0 ? 1.0 : p.discrete_lateral_power();
+  out.discrete_power.rotary = p.discrete_rotary_power() == 0 ? 1.0 : p.discrete_rotary_power();
   return out;
 }
 
@@ -298,6 +305,11 @@ std::string check_policy(const Policy& p) {
     }
     if (p.continuous_size != 0) return "continuous_size: must be 0 for a discrete policy";
     if (!p.log_std.empty()) return "log_std: must be empty for a discrete policy";
+    for (auto [name, v] : {std::pair{"discrete_lateral_power", p.discrete_power.lateral},
+                           std::pair{"discrete_rotary_power", p.discrete_power.rotary}}) {
+      if (!(v > 0 && v <= 1))
+        return std::string(name) + ": must be in (0, 1], got " + config::format_number(v);
+    }
   } else {
     if (p.continuous_size < 1)
       return "continuous_size: must be >= 1, got " + std::to_string(p.continuous_size);

@@ -21,6 +21,7 @@ DribbleTask::DribbleTask(const sim2d::TableModel& model, const Config& config)
     throw std::invalid_argument("DribbleTask: the midfield rod must have 5 figures");
   if (config.retarget_delay_s < 0)
     throw std::invalid_argument("DribbleTask: retarget_delay_s must be >= 0");
+  set_discrete_power(config.discrete_power);
   set_lesson(config.lesson);
   active_lesson_ = lesson_;
 }

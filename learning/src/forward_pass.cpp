@@ -146,6 +146,7 @@ ForwardPassTask::ForwardPassTask(const sim2d::TableModel& model, const Config& c
                 control::PaperPolicy::BiasedRandom, control::PaperPolicy::Deceptive};
   else
     lesson4_ = {control::parse_paper_policy(config.opponent)};  // throws for an unknown name
+  set_discrete_power(config.discrete_power);
   set_lesson(config.lesson);
   active_lesson_ = lesson_;
 }

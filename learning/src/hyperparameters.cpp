@@ -117,6 +117,8 @@ Hyperparameters parse_hyperparameters(const Node& root) {
                                 {"discrete", "continuous"}) == "discrete"
                         ? ActionSpace::Discrete
                         : ActionSpace::Continuous;
+  hp.discrete_power.lateral = foos.number("discrete_lateral_power", hp.discrete_power.lateral);
+  hp.discrete_power.rotary = foos.number("discrete_rotary_power", hp.discrete_power.rotary);
   hp.activation = foos.choice("activation", to_string(hp.activation), {"tanh", "relu"}) == "tanh"
                       ? Activation::kTanh
                       : Activation::kRelu;
@@ -212,6 +214,10 @@ void validate(const Hyperparameters& hp, const std::string& where) {
         hp.checkpoint_interval >= 1, "must be >= 1");
   check(behavior + "keep_checkpoints", hp.keep_checkpoints, hp.keep_checkpoints >= 1,
         "must be >= 1");
+  check("foos.discrete_lateral_power", hp.discrete_power.lateral,
+        hp.discrete_power.lateral > 0 && hp.discrete_power.lateral <= 1, "must be in (0, 1]");
+  check("foos.discrete_rotary_power", hp.discrete_power.rotary,
+        hp.discrete_power.rotary > 0 && hp.discrete_power.rotary <= 1, "must be in (0, 1]");
   check("foos.num_envs", hp.num_envs, hp.num_envs >= 1, "must be >= 1");
   check("foos.threads", hp.threads, hp.threads >= 0, "must be >= 0 (0 = one per hardware thread)");
   check("foos.max_grad_norm", hp.max_grad_norm,
@@ -283,6 +289,8 @@ std::string to_yaml(const Hyperparameters& hp) {
   out << YAML::Key << "foos" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "task" << YAML::Value << hp.task;
   out << YAML::Key << "action_space" << YAML::Value << to_string(hp.action_space);
+  out << YAML::Key << "discrete_lateral_power" << YAML::Value << num(hp.discrete_power.lateral);
+  out << YAML::Key << "discrete_rotary_power" << YAML::Value << num(hp.discrete_power.rotary);
   out << YAML::Key << "activation" << YAML::Value << to_string(hp.activation);
   out << YAML::Key << "num_envs" << YAML::Value << hp.num_envs;
   out << YAML::Key << "threads" << YAML::Value << hp.threads;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "foos/config/yaml_config.h"
+
 namespace foos::learning {
 
 PositionHistory::PositionHistory(ObservationLayout layout) : layout_(std::move(layout)) {
@@ -41,7 +43,18 @@ void PositionHistory::write(float* out, const float* extra) const {
   if (layout_.extra > 0) std::copy_n(extra, layout_.extra, out + ObservationLayout::kHistory * n);
 }
 
-control::RodCommand rod_command_of(ActionSpace space, const Action& action, int k, int rods) {
+void validate(const DiscretePower& power, const std::string& where) {
+  auto check = [&](double v, const char* axis) {
+    if (!(v > 0 && v <= 1))
+      throw std::invalid_argument(where + "." + axis + ": discrete power must be in (0, 1], got " +
+                                  config::format_number(v));
+  };
+  check(power.lateral, "lateral");
+  check(power.rotary, "rotary");
+}
+
+control::RodCommand rod_command_of(ActionSpace space, const Action& action, int k, int rods,
+                                   const DiscretePower& power) {
   if (k < 0 || k >= rods) throw std::invalid_argument("rod_command_of: rod index out of range");
   control::RodCommand c;
   if (space == ActionSpace::Discrete) {
@@ -54,8 +67,8 @@ control::RodCommand rod_command_of(ActionSpace space, const Action& action, int 
       throw std::invalid_argument("action: discrete value not in 0..2 for rod " +
                                   std::to_string(k));
     c.mode = control::Mode::Discrete;
-    c.lateral = l - 1;
-    c.rotary = r - 1;
+    c.lateral = (l - 1) * power.lateral;
+    c.rotary = (r - 1) * power.rotary;
     return c;
   }
   if (static_cast<int>(action.continuous.size()) != 2 * rods)
@@ -64,8 +77,7 @@ control::RodCommand rod_command_of(ActionSpace space, const Action& action, int 
                                 std::to_string(action.continuous.size()));
   const double l = action.continuous[2 * k], r = action.continuous[2 * k + 1];
   if (!std::isfinite(l) || !std::isfinite(r))
-    throw std::invalid_argument("action: continuous value not finite for rod " +
-                                std::to_string(k));
+    throw std::invalid_argument("action: continuous value not finite for rod " + std::to_string(k));
   return control::target_command(std::clamp(l, -1.0, 1.0),
                                  (std::clamp(r, 0.0, 1.0) - 0.5) * kRotationRange_rad);
 }

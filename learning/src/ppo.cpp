@@ -351,6 +351,7 @@ Policy Ppo::export_policy() const {
   Policy p;
   p.task = batch_.task(0).name();
   p.action_space = hp_.action_space;
+  p.discrete_power = batch_.task(0).discrete_power();
   p.observation_size = obs_size_;
   if (continuous_) {
     p.continuous_size = dims_;

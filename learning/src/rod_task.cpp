@@ -46,6 +46,11 @@ RodTask::RodTask(const std::string& name, const sim2d::TableModel& model, int si
   for (control::Role r : roles_) drive(sim2d::rod_of(side_, r));
 }
 
+void RodTask::set_discrete_power(const DiscretePower& power) {
+  validate(power, "discrete_power");
+  discrete_power_ = power;
+}
+
 int RodTask::drive(int rod) {
   driven_.push_back({rod, control::RodController(task_controller_config(model_, rod))});
   return static_cast<int>(driven_.size()) - 1;
@@ -82,7 +87,8 @@ void RodTask::observe(float* out) const {
 std::vector<control::RodCommand> RodTask::side_commands(const Action& action) const {
   const int n = static_cast<int>(roles_.size());
   std::vector<control::RodCommand> commands;
-  for (int k = 0; k < n; ++k) commands.push_back(rod_command_of(action_space_, action, k, n));
+  for (int k = 0; k < n; ++k)
+    commands.push_back(rod_command_of(action_space_, action, k, n, discrete_power_));
   return commands;
 }
 

@@ -17,11 +17,20 @@ std::unique_ptr<Task> make(const Hyperparameters& hp, const sim2d::TableModel& m
   c.side = side;
   c.action_space = hp.action_space;
   c.reward_shaping = hp.reward_shaping;
+  c.discrete_power = hp.discrete_power;
   more(c);
   return std::make_unique<T>(model, c);
 }
 
 }  // namespace
+
+Hyperparameters task_settings_of(const Policy& policy) {
+  Hyperparameters hp;
+  hp.task = policy.task;
+  hp.action_space = policy.action_space;
+  hp.discrete_power = policy.discrete_power;
+  return hp;
+}
 
 std::unique_ptr<Task> make_task(const Hyperparameters& hp, const sim2d::TableModel& model,
                                 int side) {

@@ -11,7 +11,9 @@ TickTackTask::TickTackTask(const sim2d::TableModel& model, const Config& config)
               config.decision_steps, {control::Role::Midfield},
               ObservationLayout{{ObservedRod{false, control::Role::Midfield}}, 0}),
       config_(config),
-      rod_(sim2d::rod_of(config.side, sim2d::Role::Midfield)) {}
+      rod_(sim2d::rod_of(config.side, sim2d::Role::Midfield)) {
+  set_discrete_power(config.discrete_power);
+}
 
 void TickTackTask::reset(uint64_t seed) {
   rng_.seed(seed);

@@ -52,14 +52,13 @@ struct Options {
                              // the task's own for the episode
   bool reset_episodes = false;
   uint64_t episode_seed = 1000;
-  double episode_s = 0;  // 0: the task's own (tick-tack's 500 decisions of 20 ms: 10 s)
+  double episode_s = 0;     // 0: the task's own (tick-tack's 500 decisions of 20 ms: 10 s)
   std::string log_actions;  // CSV of every decision: tick, observation, action
 };
 
 struct ConfigFailure : config::ConfigError {
   using config::ConfigError::ConfigError;
 };
-
 
 class Agent {
  public:
@@ -137,8 +136,9 @@ class Agent {
     service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions, " +
                             std::to_string(drops_.dropped_count()) + " dropped, " +
                             std::to_string(episodes_) + " episodes reset" +
-                            (reset_.resends() ? " (" + std::to_string(reset_.resends()) + " resets sent again)"
-                                      : std::string()) +
+                            (reset_.resends()
+                                 ? " (" + std::to_string(reset_.resends()) + " resets sent again)"
+                                 : std::string()) +
                             input_.waits_timed_out());
     return 0;
   }
@@ -154,9 +154,7 @@ class Agent {
   }
 
   std::unique_ptr<learning::Task> make_task(const Options& o) const {
-    learning::Hyperparameters hp;
-    hp.task = runner_.policy().task;
-    hp.action_space = runner_.action_space();
+    learning::Hyperparameters hp = learning::task_settings_of(runner_.policy());
     hp.opponent = o.opponent;
     hp.lesson = o.lesson;
     std::unique_ptr<learning::Task> t;
@@ -224,7 +222,8 @@ class Agent {
       const learning::Action a = runner_.act(obs_, !o_.stochastic);
       for (size_t k = 0; k < roles_.size(); ++k)
         commands[k] = learning::rod_command_of(runner_.action_space(), a, static_cast<int>(k),
-                                               static_cast<int>(roles_.size()));
+                                               static_cast<int>(roles_.size()),
+                                               runner_.policy().discrete_power);
       log_action(m, a);
     } catch (const std::invalid_argument& e) {
       drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + e.what() + "; holding");

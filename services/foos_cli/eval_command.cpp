@@ -69,9 +69,7 @@ int run_eval(const EvalOptions& o) {
   if (!o.task.empty() && o.task != policy.task)
     throw BadInput("--task " + o.task + ": " + o.policy + " is a policy for the task " +
                    policy.task);
-  learning::Hyperparameters hp;
-  hp.task = policy.task;
-  hp.action_space = policy.action_space;
+  learning::Hyperparameters hp = learning::task_settings_of(policy);
   hp.opponent = o.opponent;
   hp.lesson = o.lesson;
   const sim2d::TableModel model = sim2d::build_model(sim2d::TableConfig::defaults());

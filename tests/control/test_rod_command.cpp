@@ -55,8 +55,8 @@ TEST(ValidateCommand, RefusesNonFiniteNumbersAnywhereNamingTheField) {
 }
 
 TEST(ValidateCommand, RefusesOutOfRangeValuesForTheMode) {
-  expect_refused(make(Mode::Discrete, 0.5, 0),
-                 "lateral: discrete value must be -1, 0 or +1 (got 0.5)");
+  expect_refused(make(Mode::Discrete, 1.5, 0),
+                 "lateral: discrete value must be 0 (hold) or a power level in [-1, +1] (got 1.5)");
   expect_refused(make(Mode::Power, 0, 1.5), "rotary: power must be in [-1, 1] (got 1.5)");
   expect_refused(make(Mode::Target, 1.1, 0),
                  "lateral: target (fraction of travel) must be in [-1, 1] (got 1.1)");

@@ -142,7 +142,8 @@ class CheckpointFile : public ::testing::Test {
 };
 
 TEST_F(CheckpointFile, DiscretePolicyRoundTripIsBitExact) {
-  const Policy p = make_policy(ActionSpace::Discrete, 256, 4);  // paper 001's 4 x 256
+  Policy p = make_policy(ActionSpace::Discrete, 256, 4);  // paper 001's 4 x 256
+  p.discrete_power = {1, 0.4};
   const std::string path = (dir_ / "tick_tack.pol").string();
   save_policy(path, p);
   const Policy q = load_policy(path);
@@ -160,6 +161,7 @@ TEST_F(CheckpointFile, DiscretePolicyRoundTripIsBitExact) {
   EXPECT_TRUE(same_bits(q.normalizer.var, p.normalizer.var));
   EXPECT_EQ(q.normalizer.count, 12345.5);
   EXPECT_TRUE(q.log_std.empty());
+  EXPECT_EQ(q.discrete_power, (DiscretePower{1, 0.4}));
 }
 
 TEST_F(CheckpointFile, ContinuousPolicyKeepsLogStdBits) {
@@ -307,6 +309,11 @@ TEST_F(CheckpointFile, InconsistentShapesAreRefusedBeforeWriting) {
   p.value_network.parameters.resize(parameter_count(p.value_network.layer_sizes));
   EXPECT_EQ(error_of([&] { save_policy(path, p); }),
             path + ": refusing to save: value_network.layer_sizes: 2 outputs, needs 1");
+
+  p = make_policy(ActionSpace::Discrete);
+  p.discrete_power.rotary = 1.5;
+  EXPECT_EQ(error_of([&] { save_policy(path, p); }),
+            path + ": refusing to save: discrete_rotary_power: must be in (0, 1], got 1.5");
 
   Checkpoint c = make_checkpoint();
   c.value_adam.v.pop_back();

@@ -56,6 +56,7 @@ TEST(Hyperparameters, EmptyBehaviorGetsMlAgentsDefaults) {
   EXPECT_EQ(hp.task, "tick_tack");
   EXPECT_EQ(hp.action_space, ActionSpace::Discrete);
   EXPECT_EQ(hp.activation, Activation::kTanh);
+  EXPECT_EQ(hp.discrete_power, (DiscretePower{1, 1}));  // full power, as the paper's agents
   // Apart from the name, exactly the struct's defaults.
   Hyperparameters expected;
   expected.behavior_name = "tick_tack";
@@ -86,6 +87,8 @@ foos:
   seed: 18446744073709551615
   max_grad_norm: 1.5
   value_loss_coef: 0.25
+  discrete_lateral_power: 0.75
+  discrete_rotary_power: 0.4
   results_dir: /tmp/runs
   log_csv: log.csv
 )",
@@ -117,6 +120,7 @@ foos:
   EXPECT_EQ(hp.seed, 18446744073709551615ull);  // all 64 bits, beyond a double's
   EXPECT_EQ(hp.max_grad_norm, 1.5);
   EXPECT_EQ(hp.value_loss_coef, 0.25);
+  EXPECT_EQ(hp.discrete_power, (DiscretePower{0.75, 0.4}));
   EXPECT_EQ(hp.results_dir, "/tmp/runs");
   EXPECT_EQ(hp.log_csv, "log.csv");
 }
@@ -159,6 +163,7 @@ TEST(Hyperparameters, ToYamlLoadsBackToTheSameValues) {
   hp.learning_rate_schedule = LearningRateSchedule::kConstant;
   hp.normalize = true;
   hp.results_dir = "runs/with space";
+  hp.discrete_power = {0.3, 0.1 + 0.2};
   EXPECT_EQ(parse_hyperparameters(to_yaml(hp), "round_trip.yaml"), hp);
 }
 
@@ -246,6 +251,10 @@ TEST(Hyperparameters, OutOfRangeValuesAreRefusedWithKeyPath) {
       {behavior("    max_steps: 0\n"), "behaviors.tt.max_steps: must be >= 1, got 0"},
       {"behaviors:\n  tt:\nfoos: {num_envs: 0}\n", "foos.num_envs: must be >= 1, got 0"},
       {"behaviors:\n  tt:\nfoos: {max_grad_norm: -1}\n", "foos.max_grad_norm: must be >= 0"},
+      {"behaviors:\n  tt:\nfoos: {discrete_rotary_power: 0}\n",
+       "foos.discrete_rotary_power: must be in (0, 1], got 0"},
+      {"behaviors:\n  tt:\nfoos: {discrete_lateral_power: 1.5}\n",
+       "foos.discrete_lateral_power: must be in (0, 1], got 1.5"},
       {"behaviors:\n  tt:\nfoos: {seed: -1}\n", "foos.seed: must be a whole number in [0, 2^64)"},
       {"behaviors:\n  tt:\nfoos: {task: juggle}\n", "foos.task: must be one of tick_tack"},
       {"behaviors:\n  tt:\nfoos: {log_csv: a/b.csv}\n", "foos.log_csv: must be a file name"},

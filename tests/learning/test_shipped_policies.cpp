@@ -35,9 +35,7 @@ void PrintTo(const Shipped& s, std::ostream* os) { *os << s.file; }
 
 std::unique_ptr<Task> task_for(const Policy& p, int lesson) {
   static const sim2d::TableModel model = sim2d::build_model(sim2d::TableConfig::defaults());
-  Hyperparameters hp;
-  hp.task = p.task;
-  hp.action_space = p.action_space;
+  Hyperparameters hp = task_settings_of(p);
   hp.lesson = lesson;
   auto t = make_task(hp, model);
   t->set_lesson(lesson);
@@ -55,6 +53,7 @@ TEST(ShippedPolicies, EveryFileLoadsAndFitsItsTask) {
     EXPECT_EQ(task->observation_size(), runner.observation_size()) << entry.path();
     EXPECT_EQ(task->controlled_rods(), runner.rods()) << entry.path();
     EXPECT_EQ(task->action_space(), runner.action_space()) << entry.path();
+    EXPECT_EQ(task->discrete_power(), p.discrete_power) << entry.path();
     bool listed = false;
     for (const Shipped& s : kShipped) listed |= entry.path().filename() == s.file;
     EXPECT_TRUE(listed) << entry.path() << ": add it to kShipped with its measured value";

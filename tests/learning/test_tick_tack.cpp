@@ -1,6 +1,7 @@
 // The tick-tack task's reward, ends and observation on hand-built situations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "foos/learning/task.h"
@@ -108,6 +109,57 @@ TEST(TickTack, MirroredSidesGiveTheSameObservation) {
   home.observe(oh.data());
   away.observe(oa.data());
   for (size_t i = 8; i < oh.size(); ++i) EXPECT_NEAR(oh[i], oa[i], 1e-4) << i;
+}
+
+// Paper 001's power level dial: a discrete choice at level p drives its axis at p of the
+// motor's top speed (the rotary 80 rad/s, the lateral 3.5 m/s of the default table), within 2 %.
+TEST(TickTack, TheDiscretePowerLevelScalesTheRodsTopSpeed) {
+  const int rod = sim2d::rod_of(0, sim2d::Role::Midfield);
+  const sim2d::RodModel& r = model().rods[rod];
+  // Three decisions of one axis driven up (the other holding) from rest; the peak speed.
+  auto peak_speed = [&](DiscretePower power, bool rotary) {
+    TickTackTask::Config c;
+    c.discrete_power = power;
+    TickTackTask task(model(), c);
+    task.reset(6);
+    const sim2d::FigureModel& f0 = model().figures[r.first_figure];
+    const sim2d::FigureModel& f1 = model().figures[r.first_figure + 1];
+    // Turning: the rod centred, the ball at rest within reach between two figures, where no
+    // foot passes. Sliding: the figures raised horizontal, clear of the ball wherever it is.
+    sim2d::place_rod(model(), task.mutable_state(), rod, rotary ? 0 : -r.travel_m,
+                     rotary ? 0 : 1.5707963);
+    sim2d::place_ball(task.mutable_state(), r.x_m + 0.03, (f0.y_on_rod_m + f1.y_on_rod_m) / 2);
+    task.restart_history();
+    double peak = 0;
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_FALSE(task.step({{rotary ? 1 : 2, rotary ? 2 : 1}, {}}).terminal);
+      const sim2d::RodState& s = task.state().rods[rod];
+      peak = std::max(peak, std::abs(rotary ? s.rotary.velocity : s.lateral.velocity));
+    }
+    return peak;
+  };
+  EXPECT_NEAR(peak_speed({1, 1}, true), r.rotary.max_speed, 0.02 * r.rotary.max_speed);
+  EXPECT_NEAR(peak_speed({1, 0.3}, true), 0.3 * r.rotary.max_speed,
+              0.02 * 0.3 * r.rotary.max_speed);
+  const double half_lateral = peak_speed({0.5, 1}, false);
+  EXPECT_NEAR(half_lateral, 0.5 * r.lateral.max_speed, 0.02 * 0.5 * r.lateral.max_speed);
+  EXPECT_GT(peak_speed({1, 1}, false), 1.2 * half_lateral);
+}
+
+TEST(TickTack, ALevelOutsideZeroToOneIsRefused) {
+  for (double bad : {0.0, -0.5, 1.5, std::nan("")}) {
+    TickTackTask::Config c;
+    c.discrete_power.rotary = bad;
+    try {
+      TickTackTask task(model(), c);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(
+          std::string(e.what()).find("discrete_power.rotary: discrete power must be in (0, 1]"),
+          std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(TickTack, BadActionsAreRefused) {

@@ -191,7 +191,7 @@ TEST(ScenarioRun, VideoAndPngAreWritten) {
   ScenarioOutputs out;
   out.video_path = video;
   out.png_path = png;
-  out.video_slowdown = 1;  // the file asks for slow motion
+  out.video_slowdown = 1;             // the file asks for slow motion
   out.render.pixels_per_metre = 200;  // small frames: the test is about the file, not the look
   const ScenarioResult r = run_scenario(load_scenario(example("kick.yaml")), out);
   // 50 fps of simulated time over ~0.09 s: the first frame and one per 20 ms.
@@ -312,7 +312,8 @@ commands:
   - {t_s: 0.1, rod: home.attack, mode: discrete, lateral: 2}
 duration_s: 1
 )")
-                .find("commands[2].lateral: discrete value must be -1, 0 or +1 (got 2)"),
+                .find("commands[2].lateral: discrete value must be 0 (hold) or a power level in "
+                      "[-1, +1] (got 2)"),
             std::string::npos);
   EXPECT_NE(refusal("duration_s: 1\ncommands: [{t_s: 0, rod: home.goalie, mode: primitives, "
                     "lateral_primitives: {steps: [[0, 0.5], [0.1, 1.5]], end_s: 0.2}}]\n")

@@ -28,7 +28,7 @@ using testing::eventually;
 
 // A tick-tack policy (12 observations, one rod: two ternary branches) with random weights large
 // enough that its greedy actions change with the observation, and a normaliser.
-learning::Policy random_policy(uint64_t seed) {
+learning::Policy random_policy(uint64_t seed, learning::DiscretePower power = {}) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<float> n(0.f, 1.f);
   learning::Policy p;
@@ -36,6 +36,7 @@ learning::Policy random_policy(uint64_t seed) {
   p.action_space = learning::ActionSpace::Discrete;
   p.observation_size = 12;
   p.discrete_branches = {3, 3};
+  p.discrete_power = power;
   p.policy_network.layer_sizes = {12, 16, 6};
   p.policy_network.parameters.resize(learning::parameter_count({12, 16, 6}));
   for (float& v : p.policy_network.parameters) v = n(rng);
@@ -79,7 +80,7 @@ class Agent : public ::testing::Test {
     learning::save_policy(policy_, random_policy(7));
   }
   std::string log(const std::string& name) const { return dir_ + "/" + name + ".log"; }
-  void plays_tick_tack(const std::string& side);
+  void plays_tick_tack(const std::string& side, learning::DiscretePower power = {});
   std::string dir_, policy_;
 };
 
@@ -114,8 +115,9 @@ struct Bus {
       }};
 };
 
-void Agent::plays_tick_tack(const std::string& side) {
+void Agent::plays_tick_tack(const std::string& side, learning::DiscretePower power) {
   const int s = side == "home" ? 0 : 1;
+  learning::save_policy(policy_, random_policy(7, power));
   Bus b(s);
   ChildProcess control({bin("foos-control"), "--table-id", "t1", "--side", side},
                        log("control-" + side));
@@ -141,7 +143,7 @@ void Agent::plays_tick_tack(const std::string& side) {
   const auto rows = read_csv(dir_ + "/actions-" + side + ".csv");
   ASSERT_GT(rows.size(), 100u) << out;  // 3 s of 20 ms decisions, less the resets
   ASSERT_EQ(rows[0].size(), 2u + 12u + 2u);
-  learning::PolicyRunner runner(random_policy(7));
+  learning::PolicyRunner runner(random_policy(7, power));
   int moving = 0, side_frame = 0;
   for (size_t r = 1; r < rows.size(); ++r) {
     std::vector<float> obs;
@@ -158,12 +160,17 @@ void Agent::plays_tick_tack(const std::string& side) {
   EXPECT_GT(moving, 10);
 
   std::lock_guard l(b.mutex);
-  // Its commands arrived, one per decision tick, for the midfield only.
+  // Its commands arrived, one per decision tick, for the midfield only, each axis holding or
+  // driven at the policy's power level.
   ASSERT_GT(b.commands.size(), 100u);
   for (const auto& c : b.commands) {
     EXPECT_EQ(c.agent_id(), "foos-agent." + side);
     ASSERT_EQ(c.rods().size(), 1u);
     EXPECT_EQ(c.rods()[0].role(), 2);
+    if (c.rods()[0].mode() != static_cast<uint8_t>(control::Mode::Discrete)) continue;
+    const double l = std::abs(c.rods()[0].lateral()), r = std::abs(c.rods()[0].rotary());
+    EXPECT_TRUE(l == 0 || l == power.lateral) << l;
+    EXPECT_TRUE(r == 0 || r == power.rotary) << r;
   }
   // The rod moved, and the resets put the ball along it (within a figure's reach of the side's
   // midfield, x = -0.075 home, +0.075 away).
@@ -185,9 +192,10 @@ TEST_F(Agent, PlaysTickTackInLockstepWithThePolicyRunnersDecisions) {
   plays_tick_tack("home");
 }
 
-// The same policy on the away side: it sees and commands its side frame.
-TEST_F(Agent, PlaysTheAwaySideInItsSideFrame) {
-  plays_tick_tack("away");
+// The same policy on the away side: it sees and commands its side frame, here at the power
+// levels the policy was trained with (paper 001's power level dial).
+TEST_F(Agent, PlaysTheAwaySideInItsSideFrameAtThePolicysPowerLevels) {
+  plays_tick_tack("away", {0.8, 0.5});
 }
 
 TEST_F(Agent, TableStateWithNanIsDroppedCountedAndAnsweredWithHold) {
@@ -336,11 +344,11 @@ TEST_F(Agent, DribbleClusterFileRunsThePolicy) {
 TEST_F(Agent, ForwardPassClusterFilePlaysTheAgentAgainstTheOpponentService) {
   const std::string policy = dir_ + "/forward_pass.pb";
   learning::save_policy(policy, random_task_policy("forward_pass", 24, 2));
-  ChildProcess cluster({bin("foos"), "up",
-                        std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-forward-pass.yaml",
-                        "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy,
-                        "--set", "DURATION_S=4", "--set", "OPPONENT=oscillating"},
-                       log("up-forward-pass"));
+  ChildProcess cluster(
+      {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-forward-pass.yaml",
+       "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy, "--set",
+       "DURATION_S=4", "--set", "OPPONENT=oscillating"},
+      log("up-forward-pass"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-forward-pass-t.rec");
   EXPECT_GT(r.commands.at("foos-agent.home"), 50) << cluster.output();

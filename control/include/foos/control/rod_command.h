@@ -40,10 +40,11 @@ struct AxisPrimitives {
 
 struct RodCommand {
   Mode mode = Mode::Hold;
-  // Power: u in [-1, 1]. Discrete: -1, 0 or +1 (0 = hold, paper 001). Target: position in
-  // [-1, 1] of the travel (-1 = -travel_m).
+  // Power: u in [-1, 1]. Discrete: paper 001's ternary choice -p, 0 or +p at its power level
+  // p in (0, 1] (usually 1); 0 = hold, unlike Power's 0. Target: position in [-1, 1] of the
+  // travel (-1 = -travel_m).
   double lateral = 0;
-  // Power: u. Discrete: -1/0/+1. Target: absolute angle in rad, reached the short way round.
+  // Power: u. Discrete: -p/0/+p. Target: absolute angle in rad, reached the short way round.
   double rotary = 0;
   AxisPrimitives lateral_primitives, rotary_primitives;  // Primitives mode only
 };

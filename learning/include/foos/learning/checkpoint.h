@@ -51,7 +51,8 @@ struct Policy {
   NetworkParameters policy_network;    // outputs: sum(discrete_branches) logits or the means
   NetworkParameters value_network;     // one output
   ObservationNormalizer normalizer;
-  std::vector<float> log_std;  // continuous_size entries when continuous, else empty
+  std::vector<float> log_std;    // continuous_size entries when continuous, else empty
+  DiscretePower discrete_power;  // discrete: the level of the non-hold choices
 
   bool operator==(const Policy&) const = default;
 };

@@ -24,6 +24,7 @@ class DribbleTask : public RodTask {
   struct Config {
     int side = 0;
     ActionSpace action_space = ActionSpace::Discrete;
+    DiscretePower discrete_power;  // of the discrete choices (observation.h)
     int max_steps = 800;
     int decision_steps = 20;  // physics steps per decision (20 ms)
     double reach_margin_m = 0.01;

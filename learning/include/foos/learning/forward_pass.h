@@ -61,6 +61,7 @@ class ForwardPassTask : public RodTask {
   struct Config {
     int side = 0;
     ActionSpace action_space = ActionSpace::Discrete;
+    DiscretePower discrete_power;  // of the discrete choices (observation.h)
     int max_steps = 800;
     int decision_steps = 20;
     double reach_margin_m = 0.01;  // beyond TableModel::reach_x_m: a rod's zone along x

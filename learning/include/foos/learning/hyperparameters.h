@@ -75,6 +75,9 @@ struct Hyperparameters {
   // foos
   std::string task = "tick_tack";  // one of task_names()
   ActionSpace action_space = ActionSpace::Discrete;
+  // Discrete actions' power levels (keys discrete_lateral_power, discrete_rotary_power), each in
+  // (0, 1]: paper 001's power level dial; kept in the trained policy.
+  DiscretePower discrete_power;
   Activation activation = Activation::kTanh;  // of the hidden layers
   int num_envs = 32;                          // tables stepped in one batch
   int threads = 0;                            // worker threads; 0 = one per hardware thread

@@ -26,6 +26,19 @@ struct Action {
   std::vector<int> discrete;      // 2 per controlled rod
   std::vector<float> continuous;  // 2 per controlled rod
 };
+// The power level dial of paper 001's motors (its 3.1: "a power level dial, indicating
+// percentage of max power") for discrete actions: a non-hold lateral or rotation choice drives
+// its axis at this fraction of full power, in (0, 1]. Full power (1, 1) is the default; a
+// task that needs soft touches (the forward pass's catchable passes) can train with less, and
+// the trained policy carries its levels so that eval and foos-agent play it the same way.
+struct DiscretePower {
+  double lateral = 1;
+  double rotary = 1;
+  bool operator==(const DiscretePower&) const = default;
+};
+// Throws std::invalid_argument naming `where` and the axis for a level outside (0, 1] or NaN.
+void validate(const DiscretePower& power, const std::string& where);
+
 // Continuous rotation targets span [-kRotationRange/2, +kRotationRange/2] rad.
 inline constexpr double kRotationRange_rad = 3.14159265358979323846;
 
@@ -63,7 +76,9 @@ class PositionHistory {
 
 // The side-frame command for the k-th controlled rod from an action for `rods` rods. Refuses
 // (std::invalid_argument naming the problem) an action of the wrong shape, a discrete value
-// outside 0..2 or a NaN continuous one; continuous values are clamped to their ranges.
-control::RodCommand rod_command_of(ActionSpace space, const Action& action, int k, int rods);
+// outside 0..2 or a NaN continuous one; continuous values are clamped to their ranges. A
+// discrete choice becomes a Mode::Discrete command of -power, 0 (hold) or +power per axis.
+control::RodCommand rod_command_of(ActionSpace space, const Action& action, int k, int rods,
+                                   const DiscretePower& power = {});
 
 }  // namespace foos::learning

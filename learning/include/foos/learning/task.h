@@ -37,6 +37,8 @@ class Task {
   virtual const sim2d::TableState& state() const = 0;
   virtual const sim2d::TableModel& model() const = 0;
   virtual ActionSpace action_space() const = 0;
+  // The power level of a discrete action's non-hold choices (full power unless configured).
+  virtual DiscretePower discrete_power() const { return {}; }
   // The side the agent plays and what it observes: observe() writes the layout's frames (from
   // control::view_of the state) then the task's extra inputs, so that foos-agent can build the
   // same observation from DDS samples.
@@ -76,6 +78,9 @@ class RodTask : public Task {
   int observation_size() const override { return history_.layout().size(); }
   int controlled_rods() const override { return static_cast<int>(roles_.size()); }
   ActionSpace action_space() const override { return action_space_; }
+  DiscretePower discrete_power() const override { return discrete_power_; }
+  // Throws std::invalid_argument (validate(DiscretePower)) for a level outside (0, 1].
+  void set_discrete_power(const DiscretePower& power);
   int side() const override { return side_; }
   ObservationLayout layout() const override { return history_.layout(); }
   std::vector<control::Role> controlled_roles() const override { return roles_; }
@@ -155,6 +160,7 @@ class RodTask : public Task {
   };
   int side_;
   ActionSpace action_space_;
+  DiscretePower discrete_power_;
   int max_steps_, decision_steps_;
   std::vector<control::Role> roles_;
   std::vector<Driven> driven_;
@@ -174,6 +180,7 @@ class TickTackTask : public RodTask {
   struct Config {
     int side = 0;
     ActionSpace action_space = ActionSpace::Discrete;
+    DiscretePower discrete_power;  // of the discrete choices (observation.h)
     int max_steps = 500;
     int decision_steps = 20;  // physics steps per decision (20 ms)
     // The ball is within reach while |ball x - rod x| stays below this (metres): a little

@@ -3,6 +3,7 @@
 
 #include <memory>
 
+#include "foos/learning/checkpoint.h"
 #include "foos/learning/hyperparameters.h"
 #include "foos/learning/task.h"
 #include "foos/sim2d/table_model.h"
@@ -13,5 +14,9 @@ namespace foos::learning {
 // `side` (0 home, 1 away). Throws std::invalid_argument for a task it does not know.
 std::unique_ptr<Task> make_task(const Hyperparameters& hp, const sim2d::TableModel& model,
                                 int side = 0);
+
+// The settings that a trained policy's task is played with (foos eval, foos-agent): its task,
+// action space and discrete power levels; the rest (opponent, lesson, shaping) defaults.
+Hyperparameters task_settings_of(const Policy& policy);
 
 }  // namespace foos::learning

@@ -64,9 +64,9 @@ struct Scenario {
 };
 
 // Reads and checks a scenario file; every refusal is a config::ConfigError naming the file, the
-// key path and the reason ("commands[2].lateral: discrete value must be -1, 0 or +1 (got 2)").
-// Commands are checked with the control library's own validation, so a file that loads never
-// has a command refused while it runs.
+// key path and the reason ("commands[2].lateral: discrete value must be 0 (hold) or a power level
+// in [-1, +1] (got 2)"). Commands are checked with the control library's own validation, so a file
+// that loads never has a command refused while it runs.
 Scenario load_scenario(const std::string& file);
 // The same from a parsed root map (Node::load_string for scenarios written in code); a table
 // path in it is resolved against root.file_dir().
