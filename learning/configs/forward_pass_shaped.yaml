@@ -29,6 +29,10 @@ foos:
   task: forward_pass
   reward_shaping: true
   action_space: discrete
+  # Rotation at half power (paper 001's power level dial): a full-power kick arrives at the
+  # receiver at 3.93 m/s, beyond what any figure holds (docs/results.md, Fig. 8); at 0.5 it
+  # arrives at 2.37 m/s and lesson 0 alone (4 M steps) succeeds 0.90 instead of 0.60.
+  discrete_rotary_power: 0.5
   num_envs: 64
   seed: 1
 environment_parameters:

@@ -22,6 +22,13 @@ std::string to_string(ActionSpace a) {
   return a == ActionSpace::Discrete ? "discrete" : "continuous";
 }
 
+std::string describe_actions(ActionSpace a, const DiscretePower& power) {
+  const std::string s = to_string(a) + " actions";
+  if (a != ActionSpace::Discrete || power == DiscretePower{}) return s;
+  return s + " at power lateral " + format_number(power.lateral) + ", rotary " +
+         format_number(power.rotary);
+}
+
 const std::vector<std::string>& task_names() {
   static const std::vector<std::string> names = {"tick_tack", "dribble", "forward_pass"};
   return names;

@@ -108,11 +108,12 @@ class Agent {
     std::string rods;
     for (control::Role r : roles_)
       rods += (rods.empty() ? "" : ", ") + sim2d::rod_id(side_ * 4 + static_cast<int>(r));
-    service::log(name_, "playing " + o_.policy + " (" + runner_.policy().task + ", " +
-                            learning::to_string(runner_.action_space()) + ", " +
-                            (o_.stochastic ? "stochastic" : "greedy") + ") on " + rods + " from " +
-                            "the " + input_.ball_name() +
-                            (o_.reset_episodes ? ", resetting episodes" : ""));
+    service::log(
+        name_,
+        "playing " + o_.policy + " (" + runner_.policy().task + ", " +
+            learning::describe_actions(runner_.action_space(), runner_.policy().discrete_power) +
+            ", " + (o_.stochastic ? "stochastic" : "greedy") + ") on " + rods + " from " + "the " +
+            input_.ball_name() + (o_.reset_episodes ? ", resetting episodes" : ""));
     auto last_diag = std::chrono::steady_clock::now();
     service::Announcer announcer;
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {

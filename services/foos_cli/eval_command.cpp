@@ -134,10 +134,10 @@ int run_eval(const EvalOptions& o) {
   auto max = [](const std::vector<double>& v) {
     return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
   };
-  std::printf("%s: %s, %s %s actions, %d episodes from seed %llu%s\n", o.policy.c_str(),
+  std::printf("%s: %s, %s %s, %d episodes from seed %llu%s\n", o.policy.c_str(),
               policy.task.c_str(), o.stochastic ? "stochastic" : "greedy",
-              learning::to_string(policy.action_space).c_str(), o.episodes,
-              static_cast<unsigned long long>(o.seed),
+              learning::describe_actions(policy.action_space, policy.discrete_power).c_str(),
+              o.episodes, static_cast<unsigned long long>(o.seed),
               probe->lessons() > 1 ? (", lesson " + std::to_string(o.lesson)).c_str() : "");
   std::printf("return: mean %.3f  median %.3f  max %.3f\n", mean(returns), median(returns),
               max(returns));

@@ -167,6 +167,13 @@ TEST(Hyperparameters, ToYamlLoadsBackToTheSameValues) {
   EXPECT_EQ(parse_hyperparameters(to_yaml(hp), "round_trip.yaml"), hp);
 }
 
+TEST(Hyperparameters, ActionsAreDescribedWithTheirPowerBelowFull) {
+  EXPECT_EQ(describe_actions(ActionSpace::Discrete, {}), "discrete actions");
+  EXPECT_EQ(describe_actions(ActionSpace::Discrete, {1, 0.5}),
+            "discrete actions at power lateral 1, rotary 0.5");
+  EXPECT_EQ(describe_actions(ActionSpace::Continuous, {1, 0.5}), "continuous actions");
+}
+
 TEST(Hyperparameters, UnknownKeyIsRefusedWithSuggestion) {
   const std::string e = refusal(behavior("    hyperparameters:\n      batch_sise: 64\n"));
   EXPECT_NE(e.find("test.yaml: behaviors.tt.hyperparameters.batch_sise: unknown key"),

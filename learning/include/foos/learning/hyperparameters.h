@@ -18,6 +18,9 @@ enum class LearningRateSchedule { kLinear, kConstant };
 std::string to_string(LearningRateSchedule s);
 std::string to_string(Activation a);
 std::string to_string(ActionSpace a);
+// "discrete actions", "continuous actions", or below full power "discrete actions at power
+// lateral 1, rotary 0.5".
+std::string describe_actions(ActionSpace a, const DiscretePower& power);
 
 // The tasks a training file may name (foos.task), as Task::name() spells them.
 const std::vector<std::string>& task_names();
