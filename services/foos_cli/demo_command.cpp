@@ -164,8 +164,16 @@ int run(const Options& o) {
               o.table_id.c_str(), o.seconds);
   std::fflush(stdout);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.seconds);
+  bool receiving = false;
   while (std::chrono::steady_clock::now() < end &&
          !bus::Shutdown::wait_for(std::chrono::milliseconds(10))) {
+    // Discovery can take a few seconds: say when the readings start, so that the demonstrator
+    // (or a script) starts moving the rod only then.
+    if (!receiving && recorder.size() > 0) {
+      receiving = true;
+      std::printf("receiving rod_feedback of %s: move the rod now\n", o.table_id.c_str());
+      std::fflush(stdout);
+    }
   }
   const std::vector<RodSample> samples = recorder.samples();
   if (recorder.dropped())

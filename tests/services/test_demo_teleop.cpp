@@ -8,9 +8,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
+#include <thread>
 
 #include "child_process.h"
 #include "demo_command.h"
+#include "foos/bus/bus.h"
 #include "foos/service/convert.h"
 #include "foos/starkick/files.h"
 #include "teleop_command.h"
@@ -22,6 +25,7 @@ using namespace std::chrono_literals;
 using cli::RodSample;
 using testing::bin;
 using testing::ChildProcess;
+using testing::eventually;
 
 // Rest at (10 mm, 0.5 rad) for 0.5 s, a 60 mm slide and a 2 rad turn over 0.3 s, rest 0.5 s.
 std::vector<RodSample> slide_and_turn() {
@@ -164,14 +168,33 @@ TEST(DemoRecord, RecordsTheRodFromRodFeedbackWhileACommandMovesIt) {
   ChildProcess control({bin("foos-control"), "--table-id", "td", "--side", "home"}, log("control"));
   const std::string out = dir + "/demo.pb";
   ChildProcess record({bin("foos"), "demo", "record", out, "--table-id", "td", "--side", "home",
-                       "--rod", "attack", "--seconds", "8", "--description", "test slide"},
+                       "--rod", "attack", "--seconds", "60", "--description", "test slide"},
                       log("record"));
   bus::Participant p("test");
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> commands(p, bus::rod_command_topic(0));
+  // The home attack's lateral position as the table reports it.
+  std::mutex mutex;
+  double lateral_m = std::nan("");
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> states(
+      p, bus::kTableStateTopic, [&](msg::TableState&& s) {
+        std::lock_guard l(mutex);
+        if (s.table_id() == "td") lateral_m = s.rods()[3].lateral().position();
+      });
+  auto lateral = [&] {
+    std::lock_guard l(mutex);
+    return lateral_m;
+  };
   ASSERT_TRUE(commands.wait_for_readers(1, 10s));
-  // The recorder sees the rod at rest first, and the control and the simulator have matched
-  // (commands before that moved nothing on a loaded machine).
-  std::this_thread::sleep_for(3s);
+  // The recorder receives the rod at rest first (its discovery of the simulator took over 3 s
+  // at times: it then recorded only the motion's end, "the rod never moved"), and the control
+  // and the simulator have matched (commands before that moved nothing on a loaded machine).
+  ASSERT_TRUE(eventually(
+      [&] { return record.output().find("receiving rod_feedback of td") != std::string::npos; },
+      20s))
+      << record.output();
+  std::this_thread::sleep_for(1s);
+  const double rest_m = lateral();
+  ASSERT_TRUE(std::isfinite(rest_m)) << "no table_state from the simulator";
   // As teleop drives it: power on both axes, sent every 20 ms for 0.15 s, then hold.
   control::RodCommand c;
   c.mode = control::Mode::Power;
@@ -187,6 +210,11 @@ TEST(DemoRecord, RecordsTheRodFromRodFeedbackWhileACommandMovesIt) {
   }
   m.rods()[0] = service::encode(3, control::RodCommand{});
   commands.write(m);
+  // The table shows the slide; then the recording is ended as a user ends it, with Ctrl-C.
+  EXPECT_TRUE(eventually([&] { return std::abs(lateral() - rest_m) > 0.02; }, 5s))
+      << "the table's rod stayed at " << lateral() << " m";
+  std::this_thread::sleep_for(500ms);
+  record.kill(SIGINT);
   EXPECT_EQ(record.wait(20s), 0) << record.output();
   sim.kill(SIGINT);
   control.kill(SIGINT);
