@@ -18,10 +18,6 @@
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
-        <!-- Announce to the first 32 participants' ports of the domain, not Fast DDS's 4: a
-             match cluster runs 7 processes or more, and a participant beyond the fourth was
-             found only by the periodic announcement, up to 3 s later. -->
-        <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="foos_localhost" is_default_profile="true">
