@@ -307,7 +307,7 @@ std::string check_policy(const Policy& p) {
     if (!p.log_std.empty()) return "log_std: must be empty for a discrete policy";
     for (auto [name, v] : {std::pair{"discrete_lateral_power", p.discrete_power.lateral},
                            std::pair{"discrete_rotary_power", p.discrete_power.rotary}}) {
-      if (!(v > 0 && v <= 1))
+      if (!valid_power_level(v))
         return std::string(name) + ": must be in (0, 1], got " + config::format_number(v);
     }
   } else {

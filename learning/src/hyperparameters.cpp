@@ -222,9 +222,9 @@ void validate(const Hyperparameters& hp, const std::string& where) {
   check(behavior + "keep_checkpoints", hp.keep_checkpoints, hp.keep_checkpoints >= 1,
         "must be >= 1");
   check("foos.discrete_lateral_power", hp.discrete_power.lateral,
-        hp.discrete_power.lateral > 0 && hp.discrete_power.lateral <= 1, "must be in (0, 1]");
+        valid_power_level(hp.discrete_power.lateral), "must be in (0, 1]");
   check("foos.discrete_rotary_power", hp.discrete_power.rotary,
-        hp.discrete_power.rotary > 0 && hp.discrete_power.rotary <= 1, "must be in (0, 1]");
+        valid_power_level(hp.discrete_power.rotary), "must be in (0, 1]");
   check("foos.num_envs", hp.num_envs, hp.num_envs >= 1, "must be >= 1");
   check("foos.threads", hp.threads, hp.threads >= 0, "must be >= 0 (0 = one per hardware thread)");
   check("foos.max_grad_norm", hp.max_grad_norm,

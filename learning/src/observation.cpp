@@ -45,7 +45,7 @@ void PositionHistory::write(float* out, const float* extra) const {
 
 void validate(const DiscretePower& power, const std::string& where) {
   auto check = [&](double v, const char* axis) {
-    if (!(v > 0 && v <= 1))
+    if (!valid_power_level(v))
       throw std::invalid_argument(where + "." + axis + ": discrete power must be in (0, 1], got " +
                                   config::format_number(v));
   };

@@ -163,6 +163,7 @@ void Agent::plays_tick_tack(const std::string& side, learning::DiscretePower pow
   // Its commands arrived, one per decision tick, for the midfield only, each axis holding or
   // driven at the policy's power level.
   ASSERT_GT(b.commands.size(), 100u);
+  int sliding = 0;  // discrete commands driving the lateral axis
   for (const auto& c : b.commands) {
     EXPECT_EQ(c.agent_id(), "foos-agent." + side);
     ASSERT_EQ(c.rods().size(), 1u);
@@ -171,7 +172,9 @@ void Agent::plays_tick_tack(const std::string& side, learning::DiscretePower pow
     const double l = std::abs(c.rods()[0].lateral()), r = std::abs(c.rods()[0].rotary());
     EXPECT_TRUE(l == 0 || l == power.lateral) << l;
     EXPECT_TRUE(r == 0 || r == power.rotary) << r;
+    sliding += l != 0;
   }
+  EXPECT_GT(sliding, 10);  // as many as the logged decisions that move (above)
   // The rod moved, and the resets put the ball along it (within a figure's reach of the side's
   // midfield, x = -0.075 home, +0.075 away).
   double lo = 1e9, hi = -1e9, alo = 1e9, ahi = -1e9;

@@ -36,7 +36,11 @@ struct DiscretePower {
   double rotary = 1;
   bool operator==(const DiscretePower&) const = default;
 };
-// Throws std::invalid_argument naming `where` and the axis for a level outside (0, 1] or NaN.
+// A power level is in (0, 1]; NaN is not. The one rule for training files, tasks and policies.
+inline bool valid_power_level(double level) {
+  return level > 0 && level <= 1;
+}
+// Throws std::invalid_argument naming `where` and the axis for a level that is not valid.
 void validate(const DiscretePower& power, const std::string& where);
 
 // Continuous rotation targets span [-kRotationRange/2, +kRotationRange/2] rad.
