@@ -245,6 +245,60 @@ TEST(ForwardPass, ALostBallEndsTheEpisode) {
   EXPECT_EQ(metric(task, "passes"), 0.0);
 }
 
+// Paper 001 on its tracking opponent: it "tries to be in front of the ball with the closest
+// figure at all times but is not fast enough to catch fast well placed diagonal passes". From the
+// paper's start (the tracker settled in front of the ball for 0.8 s), one decision of the passer:
+// a straight kick (rotation only) is blocked at any power; a diagonal one (rotation while sliding
+// toward the middle) is blocked at half rotary power (2.5 m/s at 16 degrees) and gets past at
+// 0.65 (3.4 m/s at 18 degrees), every time.
+TEST(ForwardPass, TheTrackerStopsStraightPassesButNotFastDiagonalOnes) {
+  struct Outcome {
+    int blocked = 0, received = 0;
+    double speed_mps = 0, angle_deg = 0;  // the ball's as the last episode's pass was made
+  };
+  const auto kick = [](double rotary_power, bool diagonal) {
+    ForwardPassTask::Config c = config(4);
+    c.opponent = "tracking";
+    c.discrete_power.rotary = rotary_power;
+    ForwardPassTask task(model(), c);
+    Outcome out;
+    for (uint64_t seed = 0; seed < 4; ++seed) {
+      task.reset(seed);
+      for (int i = 0; i < 40; ++i) task.step(hold());
+      // the tracker's closest figure in front of the ball (5 mm off: the controller stops its rod
+      // 5 mm short of the bumper)
+      const sim2d::RodModel& opp = model().rods[task.opponent_rod()];
+      double nearest = 1;
+      for (int f = opp.first_figure; f < opp.first_figure + opp.figure_count; ++f)
+        nearest = std::min(nearest,
+                           std::abs(sim2d::figure_y(model(), task.state(), f) - task.state().ball.y_m));
+      EXPECT_LT(nearest, 0.006) << seed;
+      StepResult r = task.step({{diagonal ? 2 : 1, 2, 1, 1}, {}});
+      bool measured = false;
+      for (int i = 0; i < 50 && !r.terminal && task.pass_state() != State::Received; ++i) {
+        if (task.pass_state() == State::Passed && !measured) {
+          measured = true;
+          const sim2d::BallState& b = task.state().ball;
+          out.speed_mps = std::hypot(b.vx_mps, b.vy_mps);
+          out.angle_deg = std::atan2(std::abs(b.vy_mps), std::abs(b.vx_mps)) * 180 / M_PI;
+        }
+        r = task.step(hold());
+      }
+      out.blocked += task.pass_state() == State::Blocked;
+      out.received += task.pass_state() == State::Received;
+    }
+    return out;
+  };
+  for (double power : {0.5, 0.65, 1.0}) EXPECT_EQ(kick(power, false).blocked, 4) << power;
+  const Outcome half = kick(0.5, true), fast = kick(0.65, true);
+  EXPECT_EQ(half.blocked, 4);
+  EXPECT_EQ(fast.received, 4);
+  EXPECT_NEAR(half.speed_mps, 2.5, 0.1);
+  EXPECT_NEAR(half.angle_deg, 16, 2);
+  EXPECT_NEAR(fast.speed_mps, 3.4, 0.1);
+  EXPECT_NEAR(fast.angle_deg, 18, 2);
+}
+
 TEST(ForwardPass, TheStepLimitIsATimeout) {
   ForwardPassTask::Config c = config(0);
   c.max_steps = 3;
