@@ -41,3 +41,8 @@ target_include_directories(foos_starkick PUBLIC include ${CMAKE_CURRENT_BINARY_D
 target_include_directories(foos_starkick SYSTEM PUBLIC ${Protobuf_INCLUDE_DIRS})
 target_link_libraries(foos_starkick PUBLIC foos_learning foos_sim2d foos_control foos_vision
                                            ${Protobuf_LIBRARIES})
+
+# Diagnostic: which open-loop passes get past an opponent from the forward pass's start.
+add_executable(pass_search src/pass_search.cpp)
+target_link_libraries(pass_search PRIVATE foos_learning)
+set_target_properties(pass_search PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
