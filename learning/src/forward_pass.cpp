@@ -19,36 +19,26 @@ constexpr Signal kSignals[] = {Signal::OpponentTouch, Signal::OutOfPlay,    Sign
                                Signal::AtReceiver,    Signal::LeftReceiver, Signal::Held,
                                Signal::BallAhead,     Signal::BallDead,     Signal::StepLimit};
 
-// Reward sizes: the paper gives none for its Fig. 5; the pass, the ball reaching the receiver
-// and the catch pay in increasing amounts (together +5), every failure -1, the timeout 0, and a
-// missed catch -2: it takes the reception's +1 back, so that a pass the receiver cannot hold
-// (a hard pass under or off its figures) nets 0, no more than a timeout. With -1 it netted +1,
-// a sure reward that kept the agents on hard passes (lesson 0 alone, 4 M steps: greedy success
-// 0.41 with -1 and gamma 0.99, 0.60 with -2 and gamma 0.995; docs/results.md, Fig. 8).
-constexpr double kPassReward = 1.0, kReceiveReward = 1.0, kCatchReward = 3.0, kFailReward = -1.0,
-                 kMissedCatchReward = -2.0;
-
 }  // namespace
 
-const std::vector<ForwardPassTask::Transition>& ForwardPassTask::transitions() {
-  static const std::vector<Transition> table = {
-      {State::Start, Signal::OpponentTouch, State::Blocked, kFailReward},
-      {State::Start, Signal::OutOfPlay, State::Lost, kFailReward},
-      {State::Start, Signal::BallBehind, State::Lost, kFailReward},
-      {State::Start, Signal::BallAhead, State::Passed, kPassReward},
+std::vector<ForwardPassTask::Transition> ForwardPassTask::transitions(const PassRewards& r) {
+  return {
+      {State::Start, Signal::OpponentTouch, State::Blocked, r.blocked},
+      {State::Start, Signal::OutOfPlay, State::Lost, r.lost},
+      {State::Start, Signal::BallBehind, State::Lost, r.lost},
+      {State::Start, Signal::BallAhead, State::Passed, r.passed},
       {State::Start, Signal::StepLimit, State::Timeout, 0.0},
-      {State::Passed, Signal::OpponentTouch, State::Blocked, kFailReward},
-      {State::Passed, Signal::OutOfPlay, State::Lost, kFailReward},
-      {State::Passed, Signal::BallBehind, State::Lost, kFailReward},
-      {State::Passed, Signal::AtReceiver, State::Received, kReceiveReward},
-      {State::Passed, Signal::BallDead, State::Lost, kFailReward},
+      {State::Passed, Signal::OpponentTouch, State::Blocked, r.blocked},
+      {State::Passed, Signal::OutOfPlay, State::Lost, r.lost},
+      {State::Passed, Signal::BallBehind, State::Lost, r.lost},
+      {State::Passed, Signal::AtReceiver, State::Received, r.received},
+      {State::Passed, Signal::BallDead, State::Lost, r.lost},
       {State::Passed, Signal::StepLimit, State::Timeout, 0.0},
-      {State::Received, Signal::OutOfPlay, State::MissedCatch, kMissedCatchReward},
-      {State::Received, Signal::LeftReceiver, State::MissedCatch, kMissedCatchReward},
-      {State::Received, Signal::Held, State::Caught, kCatchReward},
+      {State::Received, Signal::OutOfPlay, State::MissedCatch, r.missed_catch},
+      {State::Received, Signal::LeftReceiver, State::MissedCatch, r.missed_catch},
+      {State::Received, Signal::Held, State::Caught, r.caught},
       {State::Received, Signal::StepLimit, State::Timeout, 0.0},
   };
-  return table;
 }
 
 const char* ForwardPassTask::to_string(State s) {
@@ -101,7 +91,7 @@ bool ForwardPassTask::terminal(State s) {
   return s != State::Start && s != State::Passed && s != State::Received;
 }
 
-std::string ForwardPassTask::diagram() {
+std::string ForwardPassTask::diagram(const PassRewards& rewards) {
   std::ostringstream o;
   o << "digraph forward_pass {\n  rankdir=LR;\n  node [shape=box, style=rounded];\n";
   for (State s : {State::Start, State::Passed, State::Received, State::Caught, State::Blocked,
@@ -113,7 +103,7 @@ std::string ForwardPassTask::diagram() {
       o << " [style=\"rounded,dashed\"]";
     o << ";\n";
   }
-  for (const Transition& t : transitions()) {
+  for (const Transition& t : transitions(rewards)) {
     std::ostringstream reward;
     reward << (t.reward > 0 ? "+" : "") << t.reward;
     o << "  " << to_string(t.from) << " -> " << to_string(t.to) << " [label=\""
@@ -137,7 +127,12 @@ ForwardPassTask::ForwardPassTask(const sim2d::TableModel& model, const Config& c
       opponent_driven_(drive(opponent_)),
       lesson_(config.lesson),
       active_lesson_(config.lesson),
-      opponent_geometry_(control::player_geometry(model_, 1 - config.side)) {
+      opponent_geometry_(control::player_geometry(model_, 1 - config.side)),
+      transitions_(transitions(config.rewards)) {
+  for (const Transition& t : transitions_)
+    if (!std::isfinite(t.reward))
+      throw std::invalid_argument(std::string("ForwardPassTask: the reward for entering ") +
+                                  to_string(t.to) + " must be finite");
   if (!(config.catch_hold_s > 0) || !(config.dead_time_s > 0) || config.dead_speed_mps < 0)
     throw std::invalid_argument(
         "ForwardPassTask: catch_hold_s and dead_time_s must be > 0, dead_speed_mps >= 0");
@@ -286,7 +281,7 @@ void ForwardPassTask::set_pass_state(State s) {
 }
 
 bool ForwardPassTask::fire(Signal signal, double& reward) {
-  for (const Transition& t : transitions()) {
+  for (const Transition& t : transitions_) {
     if (t.from != fsm_ || t.signal != signal) continue;
     fsm_ = t.to;
     reward += t.reward;

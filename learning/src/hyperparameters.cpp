@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <utility>
 
 namespace foos::learning {
 
@@ -41,6 +42,12 @@ const std::vector<std::string>& opponent_names() {
 }
 
 namespace {
+
+// foos.pass_rewards' keys, in the order a written file lists them.
+constexpr std::pair<const char*, double PassRewards::*> kPassRewardKeys[] = {
+    {"passed", &PassRewards::passed}, {"received", &PassRewards::received},
+    {"caught", &PassRewards::caught}, {"blocked", &PassRewards::blocked},
+    {"lost", &PassRewards::lost},     {"missed_catch", &PassRewards::missed_catch}};
 
 // Step counts go past int's range (the paper trains for 6e7 steps; 1e10 must still read exactly),
 // so they are read as doubles that must be whole and below 2^53.
@@ -139,7 +146,11 @@ Hyperparameters parse_hyperparameters(const Node& root) {
   hp.reward_shaping = foos.boolean("reward_shaping", hp.reward_shaping);
   hp.opponent = foos.choice("opponent", hp.opponent, opponent_names());
   hp.lesson = foos.integer("lesson", hp.lesson);
+  const Node rewards = foos.child("pass_rewards");
   foos.finish();
+  for (const auto& [key, member] : kPassRewardKeys)
+    hp.pass_rewards.*member = rewards.number(key, hp.pass_rewards.*member);
+  rewards.finish();
 
   // ML-Agents' environment_parameters: our tasks take one, the lesson, as a curriculum.
   const Node lesson = parameters.child("lesson");
@@ -237,6 +248,10 @@ void validate(const Hyperparameters& hp, const std::string& where) {
       opponent_names().end())
     fail("foos.opponent", "unknown opponent '" + hp.opponent + "'");
   check("foos.lesson", hp.lesson, hp.lesson >= 0, "must be >= 0");
+  for (const auto& [key, member] : kPassRewardKeys) {
+    const double v = hp.pass_rewards.*member;
+    check(std::string("foos.pass_rewards.") + key, v, std::isfinite(v), "must be finite");
+  }
   for (size_t i = 0; i < hp.curriculum.size(); ++i) {
     const Lesson& l = hp.curriculum[i];
     const std::string at = "environment_parameters.lesson.curriculum[" + std::to_string(i) + "].";
@@ -308,6 +323,10 @@ std::string to_yaml(const Hyperparameters& hp) {
   out << YAML::Key << "log_csv" << YAML::Value << YAML::DoubleQuoted << hp.log_csv;
   out << YAML::Key << "reward_shaping" << YAML::Value << (hp.reward_shaping ? "true" : "false");
   out << YAML::Key << "opponent" << YAML::Value << hp.opponent;
+  out << YAML::Key << "pass_rewards" << YAML::Value << YAML::BeginMap;
+  for (const auto& [key, member] : kPassRewardKeys)
+    out << YAML::Key << key << YAML::Value << num(hp.pass_rewards.*member);
+  out << YAML::EndMap;
   out << YAML::Key << "lesson" << YAML::Value << hp.lesson;
   out << YAML::EndMap;
   if (!hp.curriculum.empty()) {

@@ -41,6 +41,7 @@ std::unique_ptr<Task> make_task(const Hyperparameters& hp, const sim2d::TableMod
     return make<ForwardPassTask>(hp, model, side, [&](auto& c) {
       c.opponent = hp.opponent;
       c.lesson = hp.lesson;
+      c.rewards = hp.pass_rewards;
     });
   throw std::invalid_argument("make_task: no task named \"" + hp.task + "\" is built yet");
 }

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "foos/learning/forward_pass.h"
+#include "foos/learning/hyperparameters.h"
 #include "foos/learning/task_factory.h"
 #include "foos/sim2d/table_config.h"
 
@@ -16,6 +17,7 @@ struct TaskOptions {
   std::string name;
   std::string action_space = "discrete";
   bool diagram = false;
+  std::string config;  // a training file whose foos.pass_rewards the diagram shows
 };
 
 const char* role_name(control::Role r) {
@@ -29,7 +31,16 @@ int run_task(const TaskOptions& o) {
       std::cerr << "foos task: only forward_pass has a state machine diagram\n";
       return kExitBadInput;
     }
-    std::fputs(learning::ForwardPassTask::diagram().c_str(), stdout);
+    learning::PassRewards rewards;
+    if (!o.config.empty()) {
+      try {
+        rewards = learning::load_hyperparameters(o.config).pass_rewards;
+      } catch (const std::exception& e) {
+        std::cerr << "foos task: " << e.what() << "\n";
+        return kExitBadInput;
+      }
+    }
+    std::fputs(learning::ForwardPassTask::diagram(rewards).c_str(), stdout);
     return kExitOk;
   }
   learning::Hyperparameters hp;
@@ -72,6 +83,8 @@ Command add_task_command(CLI::App& foos) {
   c.app->add_flag("--diagram", o->diagram,
                   "print the episode state machine as Graphviz DOT (forward_pass; "
                   "`| dot -Tpng -o fsm.png`)");
+  c.app->add_option("--config", o->config,
+                    "with --diagram: the rewards of this training file (foos.pass_rewards)");
   c.run = [o] {
     try {
       return run_task(*o);

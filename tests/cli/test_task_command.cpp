@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
 #include <string>
 
 namespace {
@@ -39,6 +43,28 @@ TEST(TaskCommand, PrintsTheForwardPassStateMachineAsDot) {
        {"start", "passed", "received", "caught", "blocked", "missed_catch", "lost", "timeout"})
     EXPECT_NE(out.find(std::string("  ") + state), std::string::npos) << state;
   EXPECT_NE(out.find("received -> caught"), std::string::npos) << out;
+}
+
+// With a training file, the diagram shows its foos.pass_rewards; a bad one is refused by key.
+TEST(TaskCommand, TheDiagramShowsATrainingFilesRewards) {
+  const std::string dir = ::testing::TempDir();
+  const std::string good = dir + "rewards-" + std::to_string(getpid()) + ".yaml";
+  const std::string bad = dir + "bad-rewards-" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(good) << "behaviors:\n  fp:\nfoos: {task: forward_pass, pass_rewards: "
+                         "{missed_catch: -1.5}}\n";
+  std::ofstream(bad) << "behaviors:\n  fp:\nfoos: {pass_rewards: {caught: .nan}}\n";
+  std::string out, refused;
+  ASSERT_EQ(run("forward_pass --diagram --config " + good, &out), 0) << out;
+  EXPECT_NE(out.find("received -> missed_catch [label=\"ball left the receiver (-1.5)\"]"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("received -> caught [label=\"held for the catch time (+3)\"]"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(run("forward_pass --diagram --config " + bad, &refused), 2) << refused;
+  EXPECT_NE(refused.find("foos.pass_rewards.caught"), std::string::npos) << refused;
+  std::remove(good.c_str());
+  std::remove(bad.c_str());
 }
 
 TEST(TaskCommand, RefusesAnUnknownTask) {

@@ -211,6 +211,30 @@ TEST(ForwardPass, ABallThroughTheReceiverIsAMissedCatch) {
   EXPECT_NEAR(metric(task, "arrival_speed_mps"), 2.0, 0.01);
 }
 
+// The state machine's rewards come from the task's configuration (foos.pass_rewards): the same
+// ball through the receiver with a missed catch of -1.5 nets +0.5; the diagram shows them.
+TEST(ForwardPass, TheRewardsAreTheConfiguredOnes) {
+  ForwardPassTask::Config c = config(0);
+  c.rewards.missed_catch = -1.5;
+  c.rewards.received = 2;
+  ForwardPassTask task(model(), c);
+  task.reset(6);
+  pass_at_receiver(task, M_PI / 2, 2.0, 0.05);
+  StepResult last;
+  const double total = run_out(task, &last);
+  EXPECT_EQ(task.pass_state(), State::MissedCatch);
+  EXPECT_DOUBLE_EQ(total, 2.0 - 1.5);  // received, then missed (the pass was made before)
+  const std::string dot = ForwardPassTask::diagram(c.rewards);
+  EXPECT_NE(dot.find("received -> missed_catch [label=\"ball left the receiver (-1.5)\"]"),
+            std::string::npos)
+      << dot;
+  EXPECT_NE(dot.find("passed -> received [label=\"ball at the receiver (+2)\"]"),
+            std::string::npos);
+  ForwardPassTask::Config bad = config(0);
+  bad.rewards.caught = std::nan("");
+  EXPECT_THROW(ForwardPassTask(model(), bad), std::invalid_argument);
+}
+
 // Faster than the foot's capture speed, a ball bounces off the hanging receiver (restitution
 // 0.5) and leaves its reach backward: a missed catch that did not go through.
 TEST(ForwardPass, ABallBouncingOffTheReceiverIsAMissedCatchBackward) {
@@ -382,8 +406,10 @@ TEST(ForwardPass, MakeTaskBuildsTheTasksFromATrainingFile) {
   hp.opponent = "deceptive";
   hp.lesson = 4;
   hp.reward_shaping = true;
+  hp.pass_rewards.missed_catch = -1.25;
   std::unique_ptr<Task> task = make_task(hp, model(), 1);
   EXPECT_EQ(task->name(), "forward_pass");
+  EXPECT_EQ(dynamic_cast<ForwardPassTask&>(*task).rewards(), hp.pass_rewards);
   EXPECT_EQ(task->side(), 1);
   EXPECT_EQ(task->lesson(), 4);
   task->reset(1);

@@ -89,6 +89,7 @@ foos:
   value_loss_coef: 0.25
   discrete_lateral_power: 0.75
   discrete_rotary_power: 0.4
+  pass_rewards: {missed_catch: -1.5, caught: 4}
   results_dir: /tmp/runs
   log_csv: log.csv
 )",
@@ -121,6 +122,11 @@ foos:
   EXPECT_EQ(hp.max_grad_norm, 1.5);
   EXPECT_EQ(hp.value_loss_coef, 0.25);
   EXPECT_EQ(hp.discrete_power, (DiscretePower{0.75, 0.4}));
+  PassRewards rewards;  // the two given, the rest their defaults
+  rewards.missed_catch = -1.5;
+  rewards.caught = 4;
+  EXPECT_EQ(hp.pass_rewards, rewards);
+  EXPECT_EQ(PassRewards{}.missed_catch, -2.0);
   EXPECT_EQ(hp.results_dir, "/tmp/runs");
   EXPECT_EQ(hp.log_csv, "log.csv");
 }
@@ -164,6 +170,7 @@ TEST(Hyperparameters, ToYamlLoadsBackToTheSameValues) {
   hp.normalize = true;
   hp.results_dir = "runs/with space";
   hp.discrete_power = {0.3, 0.1 + 0.2};
+  hp.pass_rewards = {0.5, 1.25, 3.5, -0.75, -1.5, -0.1 - 0.2};
   EXPECT_EQ(parse_hyperparameters(to_yaml(hp), "round_trip.yaml"), hp);
 }
 
@@ -395,6 +402,11 @@ TEST(Hyperparameters, CurriculumAndNewFoosKeysAreRefusedWithKeyPaths) {
       {"behaviors:\n  tt:\nfoos: {lesson: -2}\n", "foos.lesson: must be >= 0, got -2"},
       {"behaviors:\n  tt:\nfoos: {reward_shaping: 3}\n",
        "foos.reward_shaping: must be true or false"},
+      {"behaviors:\n  tt:\nfoos: {pass_rewards: {missed_cath: -1}}\n",
+       "foos.pass_rewards.missed_cath: unknown key (did you mean 'missed_catch'?)"},
+      {"behaviors:\n  tt:\nfoos: {pass_rewards: {caught: .inf}}\n",
+       "foos.pass_rewards.caught: must be a finite number"},
+      {"behaviors:\n  tt:\nfoos: {pass_rewards: {lost: heavy}}\n", "foos.pass_rewards.lost"},
   };
   for (const Case& c : cases) {
     const std::string e = refusal(c.yaml);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "foos/control/policy_paper.h"
+#include "foos/learning/pass_rewards.h"
 #include "foos/learning/shaping.h"
 #include "foos/learning/task.h"
 
@@ -42,11 +43,11 @@ class ForwardPassTask : public RodTask {
     State to;
     double reward;
   };
-  // The machine: every transition with its reward.
-  static const std::vector<Transition>& transitions();
+  // The machine: every transition with its reward (pass_rewards.h).
+  static std::vector<Transition> transitions(const PassRewards& rewards = {});
   // transitions() as Graphviz DOT (render with `dot -Tsvg`): terminal states dashed, the
   // initial state dotted, as the paper's Fig. 5.
-  static std::string diagram();
+  static std::string diagram(const PassRewards& rewards = {});
   static const char* to_string(State state);
   static const char* to_string(Signal signal);
   static bool terminal(State state);
@@ -66,6 +67,7 @@ class ForwardPassTask : public RodTask {
     int decision_steps = 20;
     double reach_margin_m = 0.01;  // beyond TableModel::reach_x_m: a rod's zone along x
     bool reward_shaping = false;
+    PassRewards rewards;  // of the state machine's transitions
     // Lesson 4's opponent: "oscillating", "tracking", "biased_random", "deceptive", or "all"
     // (one of the four drawn per episode).
     std::string opponent = "all";
@@ -97,6 +99,7 @@ class ForwardPassTask : public RodTask {
   // fraction and angle, placed there.
   void set_fixed_opponent(double lateral_fraction, double angle_rad);
   int passes() const { return passes_; }
+  const PassRewards& rewards() const { return config_.rewards; }
   int passer_rod() const { return passer_; }
   int receiver_rod() const { return receiver_; }
   int opponent_rod() const { return opponent_; }
@@ -115,6 +118,7 @@ class ForwardPassTask : public RodTask {
   control::PlayerGeometry opponent_geometry_;
   std::unique_ptr<control::RodPolicy> policy_;
   std::string opponent_name_ = "none";
+  std::vector<Transition> transitions_;  // transitions(config_.rewards)
   State fsm_ = State::Start;
   double received_at_s_ = 0;
   double slow_since_s_ = -1;  // < 0: the ball is not slow

@@ -8,6 +8,7 @@
 
 #include "foos/config/yaml_config.h"
 #include "foos/learning/mlp.h"   // Activation
+#include "foos/learning/pass_rewards.h"
 #include "foos/learning/task.h"  // ActionSpace
 
 namespace foos::learning {
@@ -93,6 +94,9 @@ struct Hyperparameters {
   // Forward pass: the opponent midfield's rule-based policy ("oscillating", "tracking",
   // "biased_random", "deceptive"), or "all" for one drawn per episode.
   std::string opponent = "all";
+  // Forward pass: the state machine's rewards (foos.pass_rewards: passed, received, caught,
+  // blocked, lost, missed_catch; each finite, any left out keeps its default).
+  PassRewards pass_rewards;
   int lesson = 0;  // the task's lesson throughout when there is no curriculum
 
   // environment_parameters.lesson.curriculum; empty: no curriculum
