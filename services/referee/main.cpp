@@ -120,12 +120,14 @@ class Referee {
       const sim2d::MatchPhase phase = match_.phase();
       const sim2d::Action action = match_.update(model_, state, events);
       events.clear();
-      ack(m.tick(), action);
-      for (size_t i = before; i < match_.events().size(); ++i)
-        service::log(kName, sim2d::describe(match_.events()[i]));
+      // Saved before anyone hears of it: the simulator acting on the action or a reader of
+      // the log ("goal home (1:0)"). A referee killed after saying so restarts with it.
       if (match_.events().size() != before || match_.phase() != phase ||
           action.kind != sim2d::Action::Kind::None)
         save_and_publish(m.time_s());
+      ack(m.tick(), action);
+      for (size_t i = before; i < match_.events().size(); ++i)
+        service::log(kName, sim2d::describe(match_.events()[i]));
       const double since = std::chrono::duration<double>(Clock::now() - last_status).count();
       if (since >= o_.status_every_s) {
         char line[160];
