@@ -195,15 +195,25 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
       std::this_thread::sleep_for(50us);
     }
   });
-  // Let the match run 2 s of table time with the rod moving, then kill the home control.
+  struct StopOnExit {  // also when an assertion returns early: no joinable thread destroyed
+    std::atomic<bool>& stop;
+    std::thread& thread;
+    ~StopOnExit() {
+      stop = true;
+      if (thread.joinable()) thread.join();
+    }
+  } stop_player{stop, player};
+  // Let the match run 2 s of table time with the rod moving, then kill the home control. The
+  // rod is driven in a state after 2 s: on a loaded machine the player can miss the simulator's
+  // 0.5 s lockstep wait, the table goes on without its command and the watchdog holds the rod
+  // until the next one, so one sample may show it holding.
   ASSERT_TRUE(eventually(
       [&] {
         auto s = b.state("t1");
-        return s && s->time_s() > 2.0;
+        return s && s->time_s() > 2.0 && !s->rods()[3].lateral().holding();
       },
       20s))
       << sim.output();
-  ASSERT_FALSE(b.state("t1")->rods()[3].lateral().holding());
   home.kill(SIGKILL);
   home.wait();
   ASSERT_TRUE(eventually(
