@@ -3,8 +3,9 @@
 # five-lesson curriculum (its lessons 1-5 are our 0-4): no opponent, opponent in the straight
 # pass's way, stationary opponent at random, oscillating opponent, all four opponents. The paper
 # gives no thresholds; ours are our choice and use the training progress (steps / max_steps),
-# which needs no knowledge of the pass's reward scale. forward_pass_naive.yaml is the same run
-# trained on the last lesson only.
+# which needs no knowledge of the pass's reward scale. Lesson 1 (the angled pass past a blocker)
+# gets a quarter of the steps: alone, it takes about 3 M steps to learn (docs/results.md, Fig. 8).
+# forward_pass_naive.yaml is the same run trained on the last lesson only.
 behaviors:
   forward_pass_discrete:
     trainer_type: ppo
@@ -36,6 +37,10 @@ foos:
   # receiver at 3.93 m/s, beyond what any figure holds (docs/results.md, Fig. 8); at 0.5 it
   # arrives at 2.37 m/s and lesson 0 alone (4 M steps) succeeds 0.90 instead of 0.60.
   discrete_rotary_power: 0.5
+  # A missed catch costs 1.5 (default 2): with -2, a pass past the opponent that the receiver
+  # misses (+1 +1 -2) paid what a block does (+1 -1), and lesson 1 taught no angled pass
+  # (success 0.01 at 2.2 M steps, blocked 0.76; with -1.5 0.625 and 0; docs/results.md, Fig. 8).
+  pass_rewards: {missed_catch: -1.5}
   num_envs: 64
   seed: 1
 environment_parameters:
@@ -47,15 +52,15 @@ environment_parameters:
         value: 0
       - name: opponent blocks the straight pass
         completion_criteria: {measure: progress, behavior: forward_pass_discrete,
-                              threshold: 0.2, min_lesson_length: 100}
+                              threshold: 0.35, min_lesson_length: 100}
         value: 1
       - name: stationary opponent at random
         completion_criteria: {measure: progress, behavior: forward_pass_discrete,
-                              threshold: 0.35, min_lesson_length: 100}
+                              threshold: 0.45, min_lesson_length: 100}
         value: 2
       - name: oscillating opponent
         completion_criteria: {measure: progress, behavior: forward_pass_discrete,
-                              threshold: 0.5, min_lesson_length: 100}
+                              threshold: 0.6, min_lesson_length: 100}
         value: 3
       - name: all opponents
         value: 4

@@ -33,6 +33,7 @@ foos:
   # receiver at 3.93 m/s, beyond what any figure holds (docs/results.md, Fig. 8); at 0.5 it
   # arrives at 2.37 m/s and lesson 0 alone (4 M steps) succeeds 0.90 instead of 0.60.
   discrete_rotary_power: 0.5
+  pass_rewards: {missed_catch: -1.5}   # as forward_pass_discrete.yaml
   num_envs: 64
   seed: 1
   lesson: 4                  # the curriculum's last lesson, from the start

@@ -1,6 +1,8 @@
-# Paper 001, 5.3: the curriculum forward-pass agent of forward_pass_discrete.yaml (same
+# Paper 001, 5.3: the third round's curriculum forward-pass agent of Fig. 8 (same
 # network, budget and lessons) with reward shaping on: the movement penalty and the ball-stillness
-# reward after the catch (learning/README.md, Tasks). Compared with it for Fig. 9.
+# reward after the catch (learning/README.md, Tasks). Compared with it for Fig. 9. The third
+# round's settings as measured (missed catch -2, lessons at 10/20/35/50 % of the steps), not
+# forward_pass_discrete.yaml's fourth-round ones (docs/results.md, Fig. 8).
 behaviors:
   forward_pass_shaped:
     trainer_type: ppo

@@ -436,6 +436,15 @@ TEST(Hyperparameters, CurriculumConfigsHaveTheirLessons) {
   a.curriculum.clear(), a.lesson = 0, a.behavior_name = "";
   b.lesson = 0, b.behavior_name = "";
   EXPECT_EQ(a, b);
+  // Fig. 8's pair too, with the missed catch at -1.5 in both and lesson 1 (the angled pass) given
+  // a quarter of the steps (progress 0.1 to 0.35).
+  EXPECT_EQ(pass.pass_rewards.missed_catch, -1.5);
+  EXPECT_EQ(pass.curriculum[0].threshold, 0.1);
+  EXPECT_EQ(pass.curriculum[1].threshold, 0.35);
+  Hyperparameters c = pass, d = pass_naive;
+  c.curriculum.clear(), c.lesson = 0, c.behavior_name = "";
+  d.lesson = 0, d.behavior_name = "";
+  EXPECT_EQ(c, d);
 }
 
 TEST(Hyperparameters, MissingFileAndSyntaxErrorNameTheFile) {
