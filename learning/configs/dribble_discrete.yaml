@@ -1,8 +1,10 @@
 # Paper 001, 5.2: dribbling (tick-tacks plus lateral passes to a requested figure pair),
 # discrete actions, 4 hidden layers of 256, 40 M decision steps, with the paper's three-lesson
 # curriculum (its lessons 1-3 are our 0-2). The paper gives no thresholds: ours are our choice,
-# in episode return (+1 per tick-tack on the target pair, +3 per requested dribble, 800 steps):
-# about two dribbles' and a dozen tick-tacks' worth before the target starts moving.
+# on training progress (steps / max_steps), half the steps on the fixed target (the paper's
+# "long period where tick-tacking greatly improves"), a quarter on each of the others. Mean-return
+# thresholds of 12 then 18 were never reached in lesson 0 in 8 or 12 M steps (peak 11.91;
+# docs/results.md, Fig. 7), so that curriculum taught nothing after its first lesson.
 # dribble_naive.yaml is the same run trained on the last lesson only.
 behaviors:
   dribble_discrete:
@@ -37,20 +39,12 @@ environment_parameters:
   lesson:
     curriculum:
       - name: fixed target
-        completion_criteria:
-          measure: reward
-          behavior: dribble_discrete
-          signal_smoothing: true
-          min_lesson_length: 200
-          threshold: 12.0        # our choice: a dribble (3) and ~9 tick-tacks per episode
+        completion_criteria: {measure: progress, behavior: dribble_discrete,
+                              threshold: 0.5, min_lesson_length: 100}
         value: 0
       - name: target changed once
-        completion_criteria:
-          measure: reward
-          behavior: dribble_discrete
-          signal_smoothing: true
-          min_lesson_length: 200
-          threshold: 18.0        # our choice: both dribbles (6) and ~12 tick-tacks
+        completion_criteria: {measure: progress, behavior: dribble_discrete,
+                              threshold: 0.75, min_lesson_length: 100}
         value: 1
       - name: target changed after every dribble
         value: 2

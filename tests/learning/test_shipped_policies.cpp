@@ -27,7 +27,7 @@ struct Shipped {
 const Shipped kShipped[] = {
     {"tick_tack_discrete.pb", 0, "tick_tacks", 85.11},
     {"tick_tack_pid.pb", 0, "tick_tacks", 6.73},
-    {"dribble_discrete.pb", 2, "dribbles", 0.83},
+    {"dribble_discrete.pb", 2, "dribbles", 1.22},
     {"forward_pass_discrete.pb", 4, "success", 0.78},
 };
 
