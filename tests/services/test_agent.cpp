@@ -286,6 +286,16 @@ struct RecordingSummary {
   std::map<std::string, int> commands;         // agent id -> rod commands
   double lo[8], hi[8];
   int resets = 0;
+  // Rod commands recorded from an agent id, 0 for none (the recorder may have matched its
+  // writer late, or never: the test then fails with the cluster's output, not a map::at throw).
+  int commands_of(const std::string& id) const {
+    const auto it = commands.find(id);
+    return it == commands.end() ? 0 : it->second;
+  }
+  std::set<int> roles_of(const std::string& id) const {
+    const auto it = roles.find(id);
+    return it == roles.end() ? std::set<int>() : it->second;
+  }
   explicit RecordingSummary(const std::string& path) {
     std::fill(lo, lo + 8, 1e9), std::fill(hi, hi + 8, -1e9);
     recording::RecordingReader reader(path);
@@ -320,7 +330,7 @@ TEST_F(Agent, ClusterFileRunsThePolicy) {
       log("up"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-tick-tack-t.rec");
-  EXPECT_GT(r.commands.at("foos-agent.home"), 50) << cluster.output();
+  EXPECT_GT(r.commands_of("foos-agent.home"), 50) << cluster.output();
   EXPECT_GT(r.hi[2] - r.lo[2], 0.01) << cluster.output();
 }
 
@@ -335,30 +345,32 @@ TEST_F(Agent, DribbleClusterFileRunsThePolicy) {
       log("up-dribble"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-dribble-t.rec");
-  EXPECT_GT(r.commands.at("foos-agent.home"), 50) << cluster.output();
-  EXPECT_EQ(r.roles.at("foos-agent.home"), std::set<int>({2})) << cluster.output();
+  EXPECT_GT(r.commands_of("foos-agent.home"), 50) << cluster.output();
+  EXPECT_EQ(r.roles_of("foos-agent.home"), std::set<int>({2})) << cluster.output();
   EXPECT_GT(r.hi[2] - r.lo[2], 0.01) << cluster.output();
   EXPECT_GE(r.resets, 2) << cluster.output();  // the first episode and at least one more
 }
 
 // deploy/clusters/agent-forward-pass.yaml: two players, each through its side's control: the
 // agent passes with its midfield and receives with its attack, foos-opponent's paper policy
-// drives the away midfield.
+// drives the away midfield. 8 s of table time (about 3 s of wall time in lockstep): the recorder
+// must match two rod_command writers, and once recorded none of the opponent's commands in 4 s
+// while the machine was loaded (a training run and another cluster on its 2 cores).
 TEST_F(Agent, ForwardPassClusterFilePlaysTheAgentAgainstTheOpponentService) {
   const std::string policy = dir_ + "/forward_pass.pb";
   learning::save_policy(policy, random_task_policy("forward_pass", 24, 2));
   ChildProcess cluster(
       {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-forward-pass.yaml",
        "--set", "OUT=" + dir_, "--set", "TABLE_ID=t", "--set", "POLICY=" + policy, "--set",
-       "DURATION_S=4", "--set", "OPPONENT=oscillating"},
+       "DURATION_S=8", "--set", "OPPONENT=oscillating"},
       log("up-forward-pass"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-forward-pass-t.rec");
-  EXPECT_GT(r.commands.at("foos-agent.home"), 50) << cluster.output();
-  EXPECT_EQ(r.roles.at("foos-agent.home"), std::set<int>({2, 3})) << cluster.output();
-  EXPECT_GT(r.commands.at("foos-opponent.away"), 50) << cluster.output();
+  EXPECT_GT(r.commands_of("foos-agent.home"), 50) << cluster.output();
+  EXPECT_EQ(r.roles_of("foos-agent.home"), std::set<int>({2, 3})) << cluster.output();
+  EXPECT_GT(r.commands_of("foos-opponent.away"), 50) << cluster.output();
   // Its midfield plays, its other rods are held raised.
-  EXPECT_EQ(r.roles.at("foos-opponent.away"), std::set<int>({0, 1, 2, 3})) << cluster.output();
+  EXPECT_EQ(r.roles_of("foos-opponent.away"), std::set<int>({0, 1, 2, 3})) << cluster.output();
   // The oscillating opponent sweeps its midfield; the agent's rods move.
   EXPECT_GT(r.hi[6] - r.lo[6], 0.03) << cluster.output();
   EXPECT_GT(r.hi[2] - r.lo[2] + r.hi[3] - r.lo[3], 0.01) << cluster.output();
