@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 #include <opencv2/videoio.hpp>
 
 #include "foos/sim2d/scenario.h"
@@ -17,8 +18,12 @@ std::string example(const std::string& name) {
   return std::string(FOOS_SCENARIO_DIR) + "/" + name;
 }
 
+// In a folder of this process's own: ctest runs each test as a process, two at a time, and
+// two tests writing the same /tmp/table.yaml read each other's text (seen in a CI run).
 std::string write_file(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  const std::string dir = ::testing::TempDir() + "foos-" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -99,8 +99,8 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
       30s))
       << log;
   // 90 s of table time: about 25 s of wall time on a quiet machine, 124 s seen with a training
-  // run sharing the two cores.
-  ASSERT_EQ(cluster.wait(300s), 0) << log;
+  // run sharing the two cores, over 300 s with a training run and a CI run's tests.
+  ASSERT_EQ(cluster.wait(600s), 0) << cluster.output();
   log = cluster.output();
   std::smatch resumed, final_score;
   ASSERT_TRUE(std::regex_search(

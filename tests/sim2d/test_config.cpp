@@ -3,15 +3,21 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "foos/sim2d/table_model.h"
 
 namespace foos::sim2d {
 namespace {
 
+// In a folder of this process's own: ctest runs each test as a process, two at a time, and
+// two tests writing the same /tmp/table.yaml read each other's text (seen in a CI run).
 std::string write_file(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  const std::string dir = ::testing::TempDir() + "foos-" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name;
   std::ofstream(path) << text;
   return path;
 }
