@@ -101,8 +101,9 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
   // 90 s of table time: about 25 s of wall time on a quiet machine, 124 s seen with a training
   // run sharing the two cores. Seen once (a CI run sharing the cores with a training run): the
   // restarted referee resumed and then never received a table state (no other participant
-  // listed its match writer), and the match never ended; the output at the failure shows it.
-  ASSERT_EQ(cluster.wait(600s), 0) << cluster.output();
+  // listed its match writer), and the match never ended: a stall, which a longer wait would not
+  // mend, so 300 s; the output at the failure shows it.
+  ASSERT_EQ(cluster.wait(300s), 0) << cluster.output();
   log = cluster.output();
   std::smatch resumed, final_score;
   ASSERT_TRUE(std::regex_search(
