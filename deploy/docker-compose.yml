@@ -4,7 +4,8 @@
 # --exit-code-from ends the run when the referee ends, as the cluster's main process does.
 # Change a default from the shell: CLOCK=realtime TABLE_ID=table-2 docker-compose ... (the same
 # names as the cluster's vars; DDS_PROFILE is a path inside the image, /foos/deploy/dds/...).
-# Host network and host IPC: Fast DDS finds its peers as on one machine and uses shared memory.
+# Host network and host IPC: Fast DDS finds its peers as on one machine (and can use shared
+# memory: DDS_PROFILE=/foos/deploy/dds/localhost-shm.xml).
 version: "3.8"
 
 x-foos: &foos

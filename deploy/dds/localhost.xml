@@ -1,41 +1,26 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- Foos default: every participant on this machine only. Shared memory carries the data;
-     UDP on the loopback interface carries discovery (and data when shared memory is not
-     shared, e.g. between containers without ipc: host). -->
+<!-- Foos default for one machine: UDP, with Fast DDS's multicast discovery, on every interface
+     (the loopback interface has no multicast: with UDP on 127.0.0.1 alone and initial peers, a
+     cluster of 7-8 processes did not discover itself).
+     No shared memory: with Fast DDS 2.9.1's shared-memory transport, a service killed with
+     SIGKILL and restarted (the launcher's restart: on-failure) often never heard its readers'
+     topics again (referee killed every 14 s in one lockstep match: a restarted one stalled at
+     the 3rd and at the 5th kill over shared memory, never in 10 kills over UDP).
+     localhost-shm.xml adds shared memory for speed where no process is killed. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
-        <transport_id>foos_shm</transport_id>
-        <type>SHM</type>
-        <!-- Room for camera frames (a 640x480 grey frame is 300 kB, 1280x720 BGR 2.7 MB) with
-             a few in flight; the default 512 kB segment holds one grey frame. -->
-        <segment_size>33554432</segment_size>
-      </transport_descriptor>
-      <transport_descriptor>
-        <transport_id>foos_loopback</transport_id>
+        <transport_id>foos_udp</transport_id>
         <type>UDPv4</type>
-        <interfaceWhiteList>
-          <address>127.0.0.1</address>
-        </interfaceWhiteList>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="foos_localhost" is_default_profile="true">
       <rtps>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
-          <transport_id>foos_shm</transport_id>
-          <transport_id>foos_loopback</transport_id>
+          <transport_id>foos_udp</transport_id>
         </userTransports>
-        <builtin>
-          <initialPeersList>
-            <locator>
-              <udpv4>
-                <address>127.0.0.1</address>
-              </udpv4>
-            </locator>
-          </initialPeersList>
-        </builtin>
       </rtps>
     </participant>
   </profiles>

@@ -150,13 +150,21 @@ class Simulator {
     // The vision acks the tick after the last of them.
     if (!frames.empty()) frames.back().last_in_tick(true);
     for (const msg::CameraFrame& f : frames) camera_writer_->write(f);
+    bool written = true;
     if (tick % o_.common.decision_ticks == 0) {
-      state_writer_.write(table);
-      feedback_writer_.write(feedback);
+      written &= state_writer_.write(table);
+      written &= feedback_writer_.write(feedback);
     } else {
-      feedback_writer_.write(feedback);
-      state_writer_.write(table);
+      written &= feedback_writer_.write(feedback);
+      written &= state_writer_.write(table);
     }
+    // A reliable keep-all reader that stopped acknowledging (a killed one, until its lease runs
+    // out) blocks a write for a second, then fails it: the readers miss this tick.
+    if (!written && (failed_writes_++ % 100) == 0)
+      service::log(kName, "tick " + std::to_string(tick) + ": " +
+                              std::to_string(failed_writes_) +
+                              " table state writes failed so far (a reader that does not "
+                              "acknowledge: killed, or too slow)");
   }
 
   void wait_for_registrations() {
@@ -400,6 +408,7 @@ class Simulator {
   std::map<std::string, Agent> agents_;
   std::vector<double> decision_waits_us_, tick_waits_us_;
   bool paused_ = false;
+  uint64_t failed_writes_ = 0;
   bus::Participant participant_;
   bus::Writer<msg::TableState, msg::TableStatePubSubType> state_writer_;
   bus::Writer<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_writer_;

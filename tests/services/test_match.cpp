@@ -99,10 +99,12 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
       30s))
       << log;
   // 90 s of table time: about 25 s of wall time on a quiet machine, 124 s seen with a training
-  // run sharing the two cores. Seen once (a CI run sharing the cores with a training run): the
-  // restarted referee resumed and then never received a table state (no other participant
-  // listed its match writer), and the match never ended: a stall, which a longer wait would not
-  // mend, so 300 s; the output at the failure shows it.
+  // run sharing the two cores. Seen once: the restarted referee resumed and then never received
+  // a table state, and the match never ended. Two causes, both mended: the shipped DDS profiles
+  // were not applied, so the dead referee stayed matched for Fast DDS's 20 s lease and filled
+  // the table state's history (now a 3 s lease,
+  // Services.KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableState), and over shared
+  // memory a restarted process often never heard its topics again (localhost.xml is UDP only).
   ASSERT_EQ(cluster.wait(300s), 0) << cluster.output();
   log = cluster.output();
   std::smatch resumed, final_score;

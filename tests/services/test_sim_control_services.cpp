@@ -241,6 +241,42 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
   EXPECT_TRUE(sim.running()) << "the simulator must go on without the dead control";
 }
 
+// A reader killed without a goodbye (here a referee's, on the reliable keep-all table state)
+// is unmatched within the participant lease, before the writer's 5,000-sample history fills:
+// a table writing 2,000 states a second never blocks on it. With Fast DDS's own 20 s lease the
+// history filled after 2.5 s and every later write blocked a second and failed, stalling a
+// lockstep match (Match.KilledRefereeIsRestartedAndTheScoreIsKept).
+TEST_F(Services, KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableState) {
+  const std::string state_file = ::testing::TempDir() + "referee-lease.state";
+  ChildProcess referee(
+      {bin("foos-referee"), "--table-id", "t1", "--fresh", "--state-file", state_file},
+      log("referee_lease"));
+  bus::Participant p{"test-table"};
+  bus::Writer<msg::TableState, msg::TableStatePubSubType> writer{p, bus::kTableStateTopic};
+  ASSERT_TRUE(writer.wait_for_readers(1, 10000ms)) << referee.output();
+  referee.kill(SIGKILL);
+  referee.wait();
+  msg::TableState s;
+  s.table_id("t0");  // not the referee's table: it would only ack it
+  const int n = 12000;  // 2.4 histories, 6 s at 2,000 states/s
+  int failed = 0;
+  double unmatched_s = -1;
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < n; ++i) {
+    s.tick(static_cast<uint64_t>(i));
+    s.time_s(0.01 * i);
+    if (!writer.write(s)) ++failed;
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (unmatched_s < 0 && writer.matched() == 0) unmatched_s = t;
+    std::this_thread::sleep_until(start + std::chrono::microseconds(500) * (i + 1));
+  }
+  EXPECT_EQ(failed, 0) << "writes blocked on the dead reader (unmatched after " << unmatched_s
+                        << " s)";
+  ASSERT_GT(unmatched_s, 0) << "the dead reader was never unmatched";
+  // The lease, plus up to one announcement period (1 s) and a little for a loaded machine.
+  EXPECT_LT(unmatched_s, bus::kLeaseS + 1.5);
+}
+
 TEST_F(Services, ResetPutsTheTableInTheGivenState) {
   ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"}, log("sim_reset"));
   Bus b;

@@ -39,6 +39,10 @@ inline constexpr const char* kMatchTopic = "foos/match";
 inline constexpr const char* kSimControlTopic = "foos/sim_control";
 inline constexpr const char* kDiagnosticsTopic = "foos/diagnostics";
 inline constexpr const char* kCameraFrameTopic = "foos/camera_frame";
+
+// How long a participant that stopped announcing itself (killed, unplugged) stays matched, in
+// seconds, unless a profile file sets another lease (see Participant).
+inline constexpr int kLeaseS = 3;
 // foos/home/rod_command, foos/away/rod_command
 std::string rod_command_topic(int side);
 
@@ -163,8 +167,13 @@ class Reader {
   Listener listener_;
 };
 
-// One DDS participant: created from the XML profile in FASTDDS_DEFAULT_PROFILES_FILE (see
-// deploy/dds/) or `profile_file`, on domain FOOS_DOMAIN (default 0).
+// The profile file named by FASTDDS_DEFAULT_PROFILES_FILE (or Fast DDS 2's name for it,
+// FASTRTPS_DEFAULT_PROFILES_FILE); empty if neither is set.
+std::string default_profile_file();
+
+// One DDS participant: created from the default profile of `profile_file`, or of the file
+// default_profile_file() names (see deploy/dds/), on domain FOOS_DOMAIN (default 0). A file
+// that is missing or not valid XML is refused (std::runtime_error naming it).
 class Participant {
  public:
   explicit Participant(const std::string& name, const std::string& profile_file = "");

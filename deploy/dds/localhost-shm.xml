@@ -1,0 +1,31 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- One machine, faster: shared memory between processes as well as UDP (with multicast
+     discovery), with a shared-memory segment large enough for camera frames. Not the default:
+     with Fast DDS 2.9.1, a process killed with SIGKILL and restarted often never receives its
+     topics again (see localhost.xml). -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>foos_shm</transport_id>
+        <type>SHM</type>
+        <!-- Room for camera frames (a 640x480 grey frame is 300 kB, 1280x720 BGR 2.7 MB) with
+             a few in flight; the default 512 kB segment holds one grey frame. -->
+        <segment_size>33554432</segment_size>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>foos_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="foos_localhost_shm" is_default_profile="true">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>foos_shm</transport_id>
+          <transport_id>foos_udp</transport_id>
+        </userTransports>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
