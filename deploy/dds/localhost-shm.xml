@@ -1,8 +1,9 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- One machine, faster: shared memory between processes as well as UDP (with multicast
-     discovery), with a shared-memory segment large enough for camera frames. Not the default:
-     with Fast DDS 2.9.1, a process killed with SIGKILL and restarted often never receives its
-     topics again (see localhost.xml). -->
+<!-- One machine: shared memory between processes as well as UDP (with multicast discovery),
+     with a shared-memory segment large enough for camera frames, which it carries 2-3x faster
+     (p99 about 1 ms instead of 20 ms; deploy/README.md). Not the default: with Fast DDS 2.9.1,
+     a process killed with SIGKILL and restarted often never receives its topics again (see
+     localhost.xml). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
