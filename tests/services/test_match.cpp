@@ -72,8 +72,11 @@ TEST_F(Match, LockstepMatchEndsWithGoalsAndTheRecordingHoldsEverySample) {
 }
 
 TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
-  ChildProcess cluster(up({"FIRST_TO=0", "TIME_LIMIT_S=90"}), out_ + "/up.log");
-  // Wait for a goal, then kill -9 the referee.
+  ChildProcess cluster(up({"FIRST_TO=0", "TIME_LIMIT_S=150"}), out_ + "/up.log");
+  // Wait for a goal, then kill -9 the referee; three times, each restarted referee killed once
+  // it has refereed again. Over Fast DDS 2.9.1's shared memory a restarted process often never
+  // heard its topics again (at the 3rd or 5th kill of a match), and before the 3 s lease a dead
+  // referee held the table state's history for 20 s: both stalled the match.
   std::string log;
   int home_at_kill = -1, away_at_kill = -1;
   ASSERT_TRUE(eventually(
@@ -87,24 +90,31 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
       },
       90s))
       << log;
-  const long long pid = number_after(log, "referee: started, pid ");
-  ASSERT_GT(pid, 0) << log;
-  ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0);
-  // The launcher restarts it; it resumes with the score the table kept.
-  ASSERT_TRUE(eventually(
-      [&] {
-        log = cluster.output();
-        return log.find("resumed the match") != std::string::npos;
-      },
-      30s))
-      << log;
-  // 90 s of table time: about 25 s of wall time on a quiet machine, 124 s seen with a training
-  // run sharing the two cores. Seen once: the restarted referee resumed and then never received
-  // a table state, and the match never ended. Two causes, both mended: the shipped DDS profiles
-  // were not applied, so the dead referee stayed matched for Fast DDS's 20 s lease and filled
-  // the table state's history (now a 3 s lease,
-  // Services.KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableState), and over shared
-  // memory a restarted process often never heard its topics again (localhost.xml is UDP only).
+  constexpr int kKills = 3;
+  for (int k = 1; k <= kKills; ++k) {
+    const long long pid = number_after(log, "referee: started, pid ");
+    ASSERT_GT(pid, 0) << log;
+    ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0);
+    // The launcher restarts it; it resumes with the score the table kept and referees again (a
+    // status line or an event of its own after it resumed).
+    const std::regex refereeing("\\[referee +\\] foos-referee: (t = |[0-9.]+ s )");
+    ASSERT_TRUE(eventually(
+        [&] {
+          log = cluster.output();
+          size_t at = 0;
+          for (int i = 0; i < k; ++i) {
+            at = log.find("resumed the match", at);
+            if (at == std::string::npos) return false;
+            ++at;
+          }
+          const std::string after = log.substr(at);
+          return std::regex_search(after, refereeing);
+        },
+        60s))
+        << "restart " << k << " did not referee:\n"
+        << log;
+  }
+  // 150 s of table time: about 40 s of wall time on a quiet machine.
   ASSERT_EQ(cluster.wait(300s), 0) << cluster.output();
   log = cluster.output();
   std::smatch resumed, final_score;
@@ -112,13 +122,13 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
       log, resumed, std::regex("resumed the match from [^:]*: home (\\d+) : (\\d+) away")));
   ASSERT_TRUE(
       std::regex_search(log, final_score, std::regex("final score: home (\\d+) : (\\d+) away")));
-  // No goal lost: the score at the restart is at least the one before the kill, and the final
-  // one at least that.
+  // No goal lost: the score at the first restart is at least the one before the first kill, and
+  // the final one at least that.
   EXPECT_GE(std::stoi(resumed[1]), home_at_kill);
   EXPECT_GE(std::stoi(resumed[2]), away_at_kill);
   EXPECT_GE(std::stoi(final_score[1]), std::stoi(resumed[1]));
   EXPECT_GE(std::stoi(final_score[2]), std::stoi(resumed[2]));
-  EXPECT_NE(log.find("restarts 1"), std::string::npos) << log;
+  EXPECT_NE(log.find("restarts " + std::to_string(kKills)), std::string::npos) << log;
 }
 
 // deploy/clusters/match-vision.yaml: the simulator's camera -> foos-vision -> foos/ball ->
