@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <filesystem>
 #include <fstream>
 
@@ -62,6 +63,25 @@ TEST(DdsProfiles, ParticipantLeaseIsOursUnlessTheProfileSetsOne) {
   foos::bus::Participant p("lease-test", path);
   EXPECT_EQ(discovery(p).leaseDuration.seconds, foos::bus::kLeaseS);
   EXPECT_EQ(discovery(p).leaseDuration_announcementperiod.seconds, 1);
+}
+
+// Without any profile file a participant uses localhost.xml's transport, UDP only (no shared
+// memory: see Match.KilledRefereeIsRestartedAndTheScoreIsKept).
+TEST(DdsProfiles, WithoutAProfileFileTheTransportIsUdpOnly) {
+  ::unsetenv("FASTDDS_DEFAULT_PROFILES_FILE");
+  ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  if (eprosima::fastdds::dds::DomainParticipantFactory::get_instance()
+          ->get_default_participant_qos()
+          .transport()
+          .use_builtin_transports == false)
+    GTEST_SKIP() << "an earlier test of this process set a default profile";
+  foos::bus::Participant p("udp-test");
+  const auto& transport = p.get()->get_qos().transport();
+  EXPECT_FALSE(transport.use_builtin_transports);
+  ASSERT_EQ(transport.user_transports.size(), 1u);
+  EXPECT_NE(dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(
+                transport.user_transports[0].get()),
+            nullptr);
 }
 
 TEST(DdsProfiles, MissingOrMalformedProfileFileIsRefusedWithItsPath) {

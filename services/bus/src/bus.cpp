@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -88,14 +89,22 @@ std::string default_profile_file() {
 Participant::Participant(const std::string& name, const std::string& profile_file) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   factory->load_profiles();  // the library's own (FASTRTPS_DEFAULT_PROFILES_FILE), first
+  const std::string env = default_profile_file();
   if (!profile_file.empty())
     use_profile_file(factory, profile_file, "--dds-profile");
-  else if (const std::string env = default_profile_file(); !env.empty())
+  else if (!env.empty())
     use_profile_file(factory, env, "FASTDDS_DEFAULT_PROFILES_FILE");
   int domain = 0;
   if (const char* d = std::getenv("FOOS_DOMAIN")) domain = std::atoi(d);
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(name);
+  // Without a profile, deploy/dds/localhost.xml's transport: UDP only. Fast DDS's built-in
+  // shared memory often left a process killed with SIGKILL and restarted deaf to its topics.
+  if (profile_file.empty() && env.empty() && qos.transport().use_builtin_transports) {
+    qos.transport().use_builtin_transports = false;
+    qos.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  }
   // A participant killed without a goodbye stays matched until its lease runs out, and a
   // reliable keep-all writer (table_state) keeps every sample it has not acknowledged: at a
   // lockstep table's 1,000-2,000 ticks/s, Fast DDS's 20 s lease filled the 5,000-sample history
