@@ -1,8 +1,7 @@
-# Paper 001, 5.3: the third round's curriculum forward-pass agent of Fig. 8 (same
-# network, budget and lessons) with reward shaping on: the movement penalty and the ball-stillness
-# reward after the catch (learning/README.md, Tasks). Compared with it for Fig. 9. The third
-# round's settings as measured (missed catch -2, lessons at 10/20/35/50 % of the steps), not
-# forward_pass_discrete.yaml's fourth-round ones (docs/results.md, Fig. 8).
+# Paper 001, 5.3: the curriculum forward-pass agent of Fig. 8 (forward_pass_discrete.yaml, the
+# fourth round: same network, budget, rewards and lessons) with reward shaping on: the movement
+# penalty and the ball-stillness reward after the catch (learning/README.md, Tasks). Compared
+# with it for Fig. 9 (docs/results.md).
 behaviors:
   forward_pass_shaped:
     trainer_type: ppo
@@ -35,6 +34,7 @@ foos:
   # receiver at 3.93 m/s, beyond what any figure holds (docs/results.md, Fig. 8); at 0.5 it
   # arrives at 2.37 m/s and lesson 0 alone (4 M steps) succeeds 0.90 instead of 0.60.
   discrete_rotary_power: 0.5
+  pass_rewards: {missed_catch: -1.5}
   num_envs: 64
   seed: 1
 environment_parameters:
@@ -46,15 +46,15 @@ environment_parameters:
         value: 0
       - name: opponent blocks the straight pass
         completion_criteria: {measure: progress, behavior: forward_pass_shaped,
-                              threshold: 0.2, min_lesson_length: 100}
+                              threshold: 0.35, min_lesson_length: 100}
         value: 1
       - name: stationary opponent at random
         completion_criteria: {measure: progress, behavior: forward_pass_shaped,
-                              threshold: 0.35, min_lesson_length: 100}
+                              threshold: 0.45, min_lesson_length: 100}
         value: 2
       - name: oscillating opponent
         completion_criteria: {measure: progress, behavior: forward_pass_shaped,
-                              threshold: 0.5, min_lesson_length: 100}
+                              threshold: 0.6, min_lesson_length: 100}
         value: 3
       - name: all opponents
         value: 4

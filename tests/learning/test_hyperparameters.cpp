@@ -445,6 +445,14 @@ TEST(Hyperparameters, CurriculumConfigsHaveTheirLessons) {
   c.curriculum.clear(), c.lesson = 0, c.behavior_name = "";
   d.lesson = 0, d.behavior_name = "";
   EXPECT_EQ(c, d);
+  // Fig. 9's shaped run is the curriculum run with shaping on, nothing else.
+  Hyperparameters e = pass,
+                  f = load_hyperparameters((dir / "forward_pass_shaped.yaml").string());
+  EXPECT_TRUE(f.reward_shaping);
+  f.reward_shaping = false, f.behavior_name = e.behavior_name;
+  for (auto& l : f.curriculum) l.behavior = "";
+  for (auto& l : e.curriculum) l.behavior = "";
+  EXPECT_EQ(e, f);
 }
 
 TEST(Hyperparameters, MissingFileAndSyntaxErrorNameTheFile) {
