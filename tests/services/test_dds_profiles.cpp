@@ -1,14 +1,13 @@
 // Every DDS profile shipped in deploy/dds/ is valid Fast DDS XML, and a participant takes its
 // settings from the profile file it is given.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <filesystem>
-#include <fstream>
 
 #include "foos/bus/bus.h"
+#include "temp_file.h"
 
 namespace {
 
@@ -28,14 +27,12 @@ TEST(DdsProfiles, EveryShippedProfileLoads) {
 }
 
 std::string write_profile(const std::string& name, const std::string& participant_xml) {
-  const std::string path =
-      ::testing::TempDir() + "dds-" + std::to_string(getpid()) + "-" + name + ".xml";
-  std::ofstream(path) << "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
-                         "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">"
-                         "<profiles><participant profile_name=\""
-                      << name << "\" is_default_profile=\"true\"><rtps>" << participant_xml
-                      << "</rtps></participant></profiles></dds>\n";
-  return path;
+  return foos::testing::write_temp_file(
+      name + ".xml",
+      "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
+      "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\"><profiles>"
+      "<participant profile_name=\"" + name + "\" is_default_profile=\"true\"><rtps>" +
+          participant_xml + "</rtps></participant></profiles></dds>\n");
 }
 
 const eprosima::fastrtps::rtps::DiscoverySettings& discovery(foos::bus::Participant& p) {
@@ -92,8 +89,7 @@ TEST(DdsProfiles, MissingOrMalformedProfileFileIsRefusedWithItsPath) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
   }
-  const std::string bad = ::testing::TempDir() + "dds-" + std::to_string(getpid()) + "-bad.xml";
-  std::ofstream(bad) << "<dds><profiles><participant";
+  const std::string bad = foos::testing::write_temp_file("bad.xml", "<dds><profiles><participant");
   try {
     foos::bus::Participant p("x", bad);
     FAIL() << "a malformed profile file was accepted";

@@ -5,21 +5,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "foos/sim2d/table_model.h"
+#include "temp_file.h"
 
 namespace foos::sim2d {
 namespace {
 
-// In a folder of this process's own: ctest runs each test as a process, two at a time, and
-// two tests writing the same /tmp/table.yaml read each other's text (seen in a CI run).
 std::string write_file(const std::string& name, const std::string& text) {
-  const std::string dir = ::testing::TempDir() + "foos-" + std::to_string(::getpid());
-  std::filesystem::create_directories(dir);
-  const std::string path = dir + "/" + name;
-  std::ofstream(path) << text;
-  return path;
+  return testing::write_temp_file(name, text);
 }
 
 // The message a table file is refused with, or "" when it loads.
