@@ -4,8 +4,19 @@
      and point every process here (edit the server address). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- UDP only, as localhost.xml (no shared memory between the processes of one host). -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>foos_udp_discovery_client</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
     <participant profile_name="foos_discovery_client" is_default_profile="true">
       <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>foos_udp_discovery_client</transport_id>
+        </userTransports>
         <builtin>
           <discovery_config>
             <discoveryProtocol>CLIENT</discoveryProtocol>

@@ -15,7 +15,7 @@
         <segment_size>33554432</segment_size>
       </transport_descriptor>
       <transport_descriptor>
-        <transport_id>foos_udp</transport_id>
+        <transport_id>foos_udp_beside_shm</transport_id>
         <type>UDPv4</type>
       </transport_descriptor>
     </transport_descriptors>
@@ -24,7 +24,7 @@
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
           <transport_id>foos_shm</transport_id>
-          <transport_id>foos_udp</transport_id>
+          <transport_id>foos_udp_beside_shm</transport_id>
         </userTransports>
       </rtps>
     </participant>

@@ -4,8 +4,19 @@
      process with FASTDDS_DEFAULT_PROFILES_FILE pointing here. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- UDP only, as localhost.xml (no shared memory between the processes of one host). -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>foos_udp_multihost</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
     <participant profile_name="foos_multihost" is_default_profile="true">
       <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>foos_udp_multihost</transport_id>
+        </userTransports>
         <builtin>
           <initialPeersList>
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>

@@ -150,21 +150,33 @@ class Simulator {
     // The vision acks the tick after the last of them.
     if (!frames.empty()) frames.back().last_in_tick(true);
     for (const msg::CameraFrame& f : frames) camera_writer_->write(f);
-    bool written = true;
+    // In lockstep the state goes first on a decision tick (the players act on it), otherwise
+    // the feedback (the controls' encoders).
     if (tick % o_.common.decision_ticks == 0) {
-      written &= state_writer_.write(table);
-      written &= feedback_writer_.write(feedback);
+      write_until_sent(state_writer_, table, "table_state", tick);
+      write_until_sent(feedback_writer_, feedback, "rod_feedback", tick);
     } else {
-      written &= feedback_writer_.write(feedback);
-      written &= state_writer_.write(table);
+      write_until_sent(feedback_writer_, feedback, "rod_feedback", tick);
+      write_until_sent(state_writer_, table, "table_state", tick);
     }
-    // A reliable keep-all reader that stopped acknowledging (a killed one, until its lease runs
-    // out) blocks a write for a second, then fails it: the readers miss this tick.
-    if (!written && (failed_writes_++ % 100) == 0)
-      service::log(kName, "tick " + std::to_string(tick) + ": " +
-                              std::to_string(failed_writes_) +
-                              " table state writes failed so far (a reader that does not "
-                              "acknowledge: killed, or too slow)");
+  }
+
+  // A reliable keep-all writer whose history is full (a reader that stopped acknowledging:
+  // killed, until its lease runs out, or too slow) blocks a write for a second and fails it.
+  // In lockstep the sample is written again until it is sent, so that no reader (the recorder)
+  // misses a tick; the table waits meanwhile, as lockstep waits for its slowest participant. In
+  // real time a late sample is worth little: it is dropped.
+  template <class W, class T>
+  void write_until_sent(W& writer, const T& sample, const char* topic, uint64_t tick) {
+    const bool again = o_.clock == "lockstep";
+    for (int attempt = 0; !writer.write(sample); ++attempt) {
+      if (attempt == 0)
+        service::log(kName, std::string(topic) + " tick " + std::to_string(tick) +
+                                ": write failed (a reader does not acknowledge: killed, or too "
+                                "slow); " + std::to_string(++failed_writes_) +
+                                " writes failed so far" + (again ? ", writing it again" : ""));
+      if (!again || bus::Shutdown::requested()) return;
+    }
   }
 
   void wait_for_registrations() {

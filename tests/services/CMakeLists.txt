@@ -12,7 +12,7 @@ target_link_libraries(test_match PRIVATE foos_recording GTest::gtest_main)
 target_compile_definitions(test_match PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
                                               FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml")
-gtest_discover_tests(test_match DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 480 LABELS services)
+gtest_discover_tests(test_match DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 600 LABELS services)
 
 add_executable(test_vision_service test_vision_service.cpp)
 target_link_libraries(test_vision_service PRIVATE foos_service foos_vision GTest::gtest_main)

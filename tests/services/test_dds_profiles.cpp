@@ -1,6 +1,7 @@
 // Every DDS profile shipped in deploy/dds/ is valid Fast DDS XML, and a participant takes its
 // settings from the profile file it is given.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -35,6 +36,11 @@ std::string write_profile(const std::string& name, const std::string& participan
           participant_xml + "</rtps></participant></profiles></dds>\n");
 }
 
+// Participants of these tests on a domain of their own, away from any cluster on this host.
+struct PrivateDomain {
+  PrivateDomain() { ::setenv("FOOS_DOMAIN", std::to_string(10 + getpid() % 200).c_str(), 1); }
+} private_domain;
+
 const eprosima::fastrtps::rtps::DiscoverySettings& discovery(foos::bus::Participant& p) {
   return p.get()->get_qos().wire_protocol().builtin.discovery_config;
 }
@@ -67,11 +73,6 @@ TEST(DdsProfiles, ParticipantLeaseIsOursUnlessTheProfileSetsOne) {
 TEST(DdsProfiles, WithoutAProfileFileTheTransportIsUdpOnly) {
   ::unsetenv("FASTDDS_DEFAULT_PROFILES_FILE");
   ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
-  if (eprosima::fastdds::dds::DomainParticipantFactory::get_instance()
-          ->get_default_participant_qos()
-          .transport()
-          .use_builtin_transports == false)
-    GTEST_SKIP() << "an earlier test of this process set a default profile";
   foos::bus::Participant p("udp-test");
   const auto& transport = p.get()->get_qos().transport();
   EXPECT_FALSE(transport.use_builtin_transports);

@@ -97,7 +97,9 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
     ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0);
     // The launcher restarts it; it resumes with the score the table kept and referees again (a
     // status line or an event of its own after it resumed).
-    const std::regex refereeing("\\[referee +\\] foos-referee: (t = |[0-9.]+ s )");
+    // A status line at full speed: a deaf referee's table goes on without it, and one that
+    // hears only now and then (a table waiting on a dead reader) reports a few ticks/s.
+    const std::regex refereeing("\\[referee +\\] foos-referee: t = .* ([0-9]+) ticks/s");
     ASSERT_TRUE(eventually(
         [&] {
           log = cluster.output();
@@ -108,9 +110,11 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
             ++at;
           }
           const std::string after = log.substr(at);
-          return std::regex_search(after, refereeing);
+          for (std::sregex_iterator m(after.begin(), after.end(), refereeing), end; m != end; ++m)
+            if (std::stoi((*m)[1]) >= 50) return true;
+          return false;
         },
-        60s))
+        30s))
         << "restart " << k << " did not referee:\n"
         << log;
   }
@@ -128,7 +132,10 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
   EXPECT_GE(std::stoi(resumed[2]), away_at_kill);
   EXPECT_GE(std::stoi(final_score[1]), std::stoi(resumed[1]));
   EXPECT_GE(std::stoi(final_score[2]), std::stoi(resumed[2]));
-  EXPECT_NE(log.find("restarts " + std::to_string(kKills)), std::string::npos) << log;
+  EXPECT_TRUE(std::regex_search(
+      log, std::regex("  referee +pid \\d+ .* restarts " + std::to_string(kKills) + " ")))
+      << log;
+  EXPECT_EQ(log.find("writes failed so far"), std::string::npos) << log;
 }
 
 // deploy/clusters/match-vision.yaml: the simulator's camera -> foos-vision -> foos/ball ->

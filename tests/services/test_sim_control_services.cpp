@@ -242,10 +242,11 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
 }
 
 // A reader killed without a goodbye (here a referee's, on the reliable keep-all table state)
-// is unmatched within the participant lease, before the writer's 5,000-sample history fills:
-// a table writing 2,000 states a second never blocks on it. With Fast DDS's own 20 s lease the
-// history filled after 2.5 s and every later write blocked a second and failed, stalling a
-// lockstep match (Match.KilledRefereeIsRestartedAndTheScoreIsKept).
+// is unmatched within the participant lease, and the writer's history outlasts it: a table
+// writing 3,000 states a second (a lockstep table: 1,000-2,100) never waits on it. With Fast DDS's own 20 s lease the
+// 5,000-sample history filled after 2.5 s and every later write blocked a second and failed,
+// stalling a lockstep match (Match.KilledRefereeIsRestartedAndTheScoreIsKept); with the 3 s
+// lease and that history a write still blocked about 0.6 s.
 TEST_F(Services, KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableState) {
   const std::string state_file = ::testing::TempDir() + "referee-lease.state";
   ChildProcess referee(
@@ -258,20 +259,27 @@ TEST_F(Services, KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableStat
   referee.wait();
   msg::TableState s;
   s.table_id("t0");  // not the referee's table: it would only ack it
-  const int n = 12000;  // 2.4 histories, 6 s at 2,000 states/s
+  const int n = 21000;  // 7 s at 3,000 states/s
   int failed = 0;
-  double unmatched_s = -1;
-  const auto start = std::chrono::steady_clock::now();
+  double unmatched_s = -1, slowest_write_s = 0;
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
   for (int i = 0; i < n; ++i) {
     s.tick(static_cast<uint64_t>(i));
     s.time_s(0.01 * i);
+    const auto before = Clock::now();
     if (!writer.write(s)) ++failed;
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (unmatched_s < 0 && writer.matched() == 0) unmatched_s = t;
-    std::this_thread::sleep_until(start + std::chrono::microseconds(500) * (i + 1));
+    const auto after = Clock::now();
+    slowest_write_s =
+        std::max(slowest_write_s, std::chrono::duration<double>(after - before).count());
+    if (unmatched_s < 0 && writer.matched() == 0)
+      unmatched_s = std::chrono::duration<double>(after - start).count();
+    std::this_thread::sleep_until(start + std::chrono::nanoseconds(333333) * (i + 1));
   }
-  EXPECT_EQ(failed, 0) << "writes blocked on the dead reader (unmatched after " << unmatched_s
-                        << " s)";
+  EXPECT_EQ(failed, 0);
+  // A write is a copy into the history and a send: microseconds; a blocked one took 0.6-1 s.
+  EXPECT_LT(slowest_write_s, 0.1) << "a write waited on the dead reader (unmatched after "
+                                  << unmatched_s << " s)";
   ASSERT_GT(unmatched_s, 0) << "the dead reader was never unmatched";
   // The lease, plus up to one announcement period (1 s) and a little for a loaded machine.
   EXPECT_LT(unmatched_s, bus::kLeaseS + 1.5);

@@ -8,7 +8,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <filesystem>
 #include <mutex>
-#include <set>
+#include <map>
 #include <thread>
 
 namespace foos::bus {
@@ -58,67 +58,93 @@ bool Shutdown::wait_for(std::chrono::nanoseconds timeout) {
 
 namespace {
 
-// Loads a profile file once per process and makes its default participant profile the
-// factory's default QoS. Fast DDS 2.x only does that for the file in
-// FASTRTPS_DEFAULT_PROFILES_FILE (3.x: FASTDDS_DEFAULT_PROFILES_FILE), and a file loaded later
-// leaves the default QoS as it was: without the reset a profile's transports and peers were
-// silently ignored.
-void use_profile_file(dds::DomainParticipantFactory* factory, const std::string& path,
-                      const std::string& named_by) {
-  static std::mutex mutex;
-  static std::set<std::string> loaded;
-  std::lock_guard lock(mutex);
-  if (loaded.count(path)) return;
+std::mutex g_profile_mutex;
+
+std::string canonical(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::weakly_canonical(path, ec).string();
+}
+
+// Fast DDS 2.x loads the file in FASTRTPS_DEFAULT_PROFILES_FILE by itself (load_profiles, once),
+// and rejects the profiles of a file loaded a second time under another spelling.
+const std::string& fastrtps_profile_file() {
+  static const std::string file = [] {
+    const char* v = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+    return std::string(v ? v : "");
+  }();
+  return file;
+}
+
+// The default participant QoS of a profile file, loaded once per process (g_profile_mutex held).
+// Fast DDS 2.9 keeps its built-in default QoS for a file loaded with load_XML_profiles_file
+// until set_default_participant_qos(PARTICIPANT_QOS_DEFAULT); without that reset a profile's
+// transports and peers were silently ignored. The QoS is copied at once, so a file loaded later
+// (another default profile) does not change what an earlier one gave.
+dds::DomainParticipantQos profile_qos(const std::string& path, const std::string& named_by) {
+  static std::map<std::string, dds::DomainParticipantQos> cache;
+  const std::string key = canonical(path);
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
   if (!std::filesystem::is_regular_file(path))
     throw std::runtime_error("the DDS profile file " + path + " (" + named_by + ") does not exist");
-  if (factory->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK)
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  const bool loaded_by_library =
+      !fastrtps_profile_file().empty() && canonical(fastrtps_profile_file()) == key;
+  if (!loaded_by_library && factory->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK)
     throw std::runtime_error("cannot load the DDS profile file " + path + " (" + named_by +
                              "): not valid Fast DDS XML");
   factory->set_default_participant_qos(dds::PARTICIPANT_QOS_DEFAULT);
-  loaded.insert(path);
+  return cache.emplace(key, factory->get_default_participant_qos()).first->second;
+}
+
+// The QoS a participant starts from: the profile file's, or without one Fast DDS's built-in
+// defaults with UDP only (as deploy/dds/localhost.xml: its built-in shared memory often left a
+// process killed with SIGKILL and restarted deaf to its topics).
+dds::DomainParticipantQos base_qos(const std::string& profile_file) {
+  std::lock_guard lock(g_profile_mutex);
+  const std::string& fastrtps = fastrtps_profile_file();
+  dds::DomainParticipantFactory::get_instance()->load_profiles();  // the library's file, once
+  if (!profile_file.empty()) return profile_qos(profile_file, "--dds-profile");
+  if (const char* v = std::getenv("FASTDDS_DEFAULT_PROFILES_FILE"); v && *v)
+    return profile_qos(v, "FASTDDS_DEFAULT_PROFILES_FILE");
+  if (!fastrtps.empty()) return profile_qos(fastrtps, "FASTRTPS_DEFAULT_PROFILES_FILE");
+  dds::DomainParticipantQos qos;
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.push_back(
+      std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  return qos;
 }
 
 }  // namespace
 
 std::string default_profile_file() {
-  for (const char* var : {"FASTDDS_DEFAULT_PROFILES_FILE", "FASTRTPS_DEFAULT_PROFILES_FILE"})
-    if (const char* v = std::getenv(var); v && *v) return v;
-  return "";
+  std::lock_guard lock(g_profile_mutex);
+  if (const char* v = std::getenv("FASTDDS_DEFAULT_PROFILES_FILE"); v && *v) return v;
+  return fastrtps_profile_file();
 }
 
 Participant::Participant(const std::string& name, const std::string& profile_file) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
-  factory->load_profiles();  // the library's own (FASTRTPS_DEFAULT_PROFILES_FILE), first
-  const std::string env = default_profile_file();
-  if (!profile_file.empty())
-    use_profile_file(factory, profile_file, "--dds-profile");
-  else if (!env.empty())
-    use_profile_file(factory, env, "FASTDDS_DEFAULT_PROFILES_FILE");
   int domain = 0;
   if (const char* d = std::getenv("FOOS_DOMAIN")) domain = std::atoi(d);
-  dds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  dds::DomainParticipantQos qos = base_qos(profile_file);
   qos.name(name);
-  // Without a profile, deploy/dds/localhost.xml's transport: UDP only. Fast DDS's built-in
-  // shared memory often left a process killed with SIGKILL and restarted deaf to its topics.
-  if (profile_file.empty() && env.empty() && qos.transport().use_builtin_transports) {
-    qos.transport().use_builtin_transports = false;
-    qos.transport().user_transports.push_back(
-        std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-  }
   // A participant killed without a goodbye stays matched until its lease runs out, and a
-  // reliable keep-all writer (table_state) keeps every sample it has not acknowledged: at a
-  // lockstep table's 1,000-2,000 ticks/s, Fast DDS's 20 s lease filled the 5,000-sample history
-  // of the table state in 3-5 s and every write then blocked for a second, stalling the match
-  // until the dead reader's lease ran out (tests/services/test_match.cpp). Our lease is 3 s,
-  // announced every second, unless a profile file sets another.
+  // reliable keep-all writer (table_state) keeps every sample it has not acknowledged: with
+  // Fast DDS's 20 s lease the dead reader filled the table state's history at lockstep speed and
+  // every write then blocked, stalling the match until the lease ran out
+  // (tests/services/test_match.cpp). Ours is kLeaseS, announced every second; a profile may set
+  // either (a value equal to Fast DDS's default counts as unset), and the announcement stays
+  // below the lease, as Fast DDS requires.
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   const dds::DomainParticipantQos library_qos;
   const auto& library = library_qos.wire_protocol().builtin.discovery_config;
-  if (discovery.leaseDuration == library.leaseDuration &&
-      discovery.leaseDuration_announcementperiod == library.leaseDuration_announcementperiod) {
+  if (discovery.leaseDuration == library.leaseDuration)
     discovery.leaseDuration = eprosima::fastrtps::Duration_t(kLeaseS, 0);
+  if (discovery.leaseDuration_announcementperiod == library.leaseDuration_announcementperiod)
     discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
-  }
+  if (!(discovery.leaseDuration_announcementperiod < discovery.leaseDuration))
+    discovery.leaseDuration_announcementperiod =
+        eprosima::fastrtps::Duration_t(discovery.leaseDuration.to_ns() * 1e-9 / 3);
   participant_ = factory->create_participant(domain, qos);
   if (!participant_)
     throw std::runtime_error("cannot create the DDS participant (domain " + std::to_string(domain) +

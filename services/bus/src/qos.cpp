@@ -48,17 +48,28 @@ TopicQos topic_qos(const std::string& topic) {
   throw std::invalid_argument("no QoS is defined for topic " + topic);
 }
 
+// Keep-all samples per instance (table). A writer keeps each until every reliable reader has
+// acknowledged it, a killed reader's until its lease runs out (kLeaseS + up to one 1 s
+// announcement): 20,000 last 6.7 s at 3,000 writes/s (a lockstep table runs 1,000-2,100 ticks/s),
+// so the writer never blocks on a dead reader
+// (Services.KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableState; with 5,000 it
+// blocked after 2.5 s at 2,000/s). The writer allocates each sample at its size (a table state
+// is at most 11 kB, typically well under 1 kB), not 20,000 of the largest. Readers take each
+// sample at once and keep 5,000.
+constexpr int kKeepAllWriterSamples = 20000;
+constexpr int kKeepAllReaderSamples = 5000;
+
 template <class Q>
-void apply(const TopicQos& t, Q& q) {
+void apply(const TopicQos& t, Q& q, int keep_all_samples) {
   q.reliability().kind =
       t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind =
       t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   if (t.depth == 0) {
     q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_samples = 8 * 5000;
+    q.resource_limits().max_samples = 8 * keep_all_samples;
     q.resource_limits().max_instances = 8;  // tables sharing the domain
-    q.resource_limits().max_samples_per_instance = 5000;
+    q.resource_limits().max_samples_per_instance = keep_all_samples;
   } else {
     q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
     q.history().depth = t.depth;
@@ -71,7 +82,10 @@ dds::DataWriterQos writer_qos(const std::string& topic) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   TopicQos t = topic_qos(topic);
   if (t.writer_depth > 0) t.depth = t.writer_depth;
-  apply(t, q);
+  apply(t, q, kKeepAllWriterSamples);
+  if (t.depth == 0)
+    q.endpoint().history_memory_policy =
+        eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
   // A full keep-all reader blocks the writer this long before the write fails.
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
   // Heartbeats every 100 ms instead of 3 s: readers acknowledge (and recover losses) promptly,
@@ -84,7 +98,7 @@ dds::DataReaderQos reader_qos(const std::string& topic, bool keep_all) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   TopicQos t = topic_qos(topic);
   if (keep_all) t.depth = 0;
-  apply(t, q);
+  apply(t, q, kKeepAllReaderSamples);
   return q;
 }
 
