@@ -6,7 +6,9 @@
      SIGKILL and restarted (the launcher's restart: on-failure) often never heard its readers'
      topics again (referee killed every 14 s in one lockstep match: a restarted one stalled at
      the 3rd and at the 5th kill over shared memory, never in 10 kills over UDP).
-     localhost-shm.xml adds shared memory for speed where no process is killed. -->
+     localhost-shm.xml adds shared memory for speed where no process is killed.
+     Multicast discovery reaches the whole network segment: clusters on other hosts of the LAN
+     with the same FOOS_DOMAIN (default 0) see each other; give each its own domain. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
