@@ -243,7 +243,7 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
 
 // A reader killed without a goodbye (here a referee's, on the reliable keep-all table state)
 // is unmatched within the participant lease, and the writer's history outlasts it: a table
-// writing 3,000 states a second (a lockstep table: 1,000-2,100) never waits on it. With Fast DDS's own 20 s lease the
+// writing 2,500 states a second (a lockstep table: 1,000-2,100) never waits on it. With Fast DDS's own 20 s lease the
 // 5,000-sample history filled after 2.5 s and every later write blocked a second and failed,
 // stalling a lockstep match (Match.KilledRefereeIsRestartedAndTheScoreIsKept); with the 3 s
 // lease and that history a write still blocked about 0.6 s.
@@ -259,7 +259,7 @@ TEST_F(Services, KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableStat
   referee.wait();
   msg::TableState s;
   s.table_id("t0");  // not the referee's table: it would only ack it
-  const int n = 21000;  // 7 s at 3,000 states/s
+  const int n = 22500;  // 9 s at 2,500 states/s
   int failed = 0;
   double unmatched_s = -1, slowest_write_s = 0;
   using Clock = std::chrono::steady_clock;
@@ -274,15 +274,18 @@ TEST_F(Services, KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableStat
         std::max(slowest_write_s, std::chrono::duration<double>(after - before).count());
     if (unmatched_s < 0 && writer.matched() == 0)
       unmatched_s = std::chrono::duration<double>(after - start).count();
-    std::this_thread::sleep_until(start + std::chrono::nanoseconds(333333) * (i + 1));
+    std::this_thread::sleep_until(start + std::chrono::microseconds(400) * (i + 1));
   }
   EXPECT_EQ(failed, 0);
-  // A write is a copy into the history and a send: microseconds; a blocked one took 0.6-1 s.
-  EXPECT_LT(slowest_write_s, 0.1) << "a write waited on the dead reader (unmatched after "
+  // A write is a copy into the history and a send: microseconds, 0.185 s seen in a CI run with
+  // a second test on the two cores. A write blocked on a full history waits the writer's
+  // max_blocking_time, 1 s (with 5,000 samples: the first block a full second).
+  EXPECT_LT(slowest_write_s, 0.5) << "a write waited on the dead reader (unmatched after "
                                   << unmatched_s << " s)";
   ASSERT_GT(unmatched_s, 0) << "the dead reader was never unmatched";
-  // The lease, plus up to one announcement period (1 s) and a little for a loaded machine.
-  EXPECT_LT(unmatched_s, bus::kLeaseS + 1.5);
+  // Fast DDS 2.9 found a dead participant 3.1-6.9 s after the kill with a 3 s lease (10 runs):
+  // the lease, up to one more lease until its check, and up to one announcement period (1 s).
+  EXPECT_LT(unmatched_s, 2 * bus::kLeaseS + 1.5);
 }
 
 TEST_F(Services, ResetPutsTheTableInTheGivenState) {

@@ -49,9 +49,9 @@ TopicQos topic_qos(const std::string& topic) {
 }
 
 // Keep-all samples per instance (table). A writer keeps each until every reliable reader has
-// acknowledged it, a killed reader's until its lease runs out (kLeaseS + up to one 1 s
-// announcement): 20,000 last 6.7 s at 3,000 writes/s (a lockstep table runs 1,000-2,100 ticks/s),
-// so the writer never blocks on a dead reader
+// acknowledged it, a killed reader's until Fast DDS finds it dead (3-7 s with kLeaseS = 3):
+// 20,000 last 8 s at 2,500 writes/s (a lockstep table runs 1,000-2,100 ticks/s), so the writer
+// never blocks on a dead reader
 // (Services.KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableState; with 5,000 it
 // blocked after 2.5 s at 2,000/s). The writer allocates each sample at its size (a table state
 // is at most 11 kB, typically well under 1 kB), not 20,000 of the largest. Readers take each
