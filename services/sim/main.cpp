@@ -150,8 +150,6 @@ class Simulator {
     // The vision acks the tick after the last of them.
     if (!frames.empty()) frames.back().last_in_tick(true);
     for (const msg::CameraFrame& f : frames) camera_writer_->write(f);
-    // In lockstep the state goes first on a decision tick (the players act on it), otherwise
-    // the feedback (the controls' encoders).
     if (tick % o_.common.decision_ticks == 0) {
       write_until_sent(state_writer_, table, "table_state", tick);
       write_until_sent(feedback_writer_, feedback, "rod_feedback", tick);

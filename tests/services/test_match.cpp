@@ -91,15 +91,14 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
       90s))
       << log;
   constexpr int kKills = 3;
+  // The launcher restarts it; it resumes with the score the table kept and referees again: a
+  // status line at full speed after it resumed (a deaf referee's table goes on without it, and
+  // one that hears only now and then, a table waiting on a dead reader, reports a few ticks/s).
+  const std::regex refereeing("\\[referee +\\] foos-referee: t = .* ([0-9]+) ticks/s");
   for (int k = 1; k <= kKills; ++k) {
     const long long pid = number_after(log, "referee: started, pid ");
     ASSERT_GT(pid, 0) << log;
     ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0);
-    // The launcher restarts it; it resumes with the score the table kept and referees again (a
-    // status line or an event of its own after it resumed).
-    // A status line at full speed: a deaf referee's table goes on without it, and one that
-    // hears only now and then (a table waiting on a dead reader) reports a few ticks/s.
-    const std::regex refereeing("\\[referee +\\] foos-referee: t = .* ([0-9]+) ticks/s");
     ASSERT_TRUE(eventually(
         [&] {
           log = cluster.output();
@@ -118,7 +117,7 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
         << "restart " << k << " did not referee:\n"
         << log;
   }
-  // 150 s of table time: about 40 s of wall time on a quiet machine.
+  // 150 s of table time: the whole test took 19-20 s on a quiet machine.
   ASSERT_EQ(cluster.wait(300s), 0) << cluster.output();
   log = cluster.output();
   std::smatch resumed, final_score;

@@ -242,11 +242,12 @@ TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
 }
 
 // A reader killed without a goodbye (here a referee's, on the reliable keep-all table state)
-// is unmatched within the participant lease, and the writer's history outlasts it: a table
-// writing 2,500 states a second (a lockstep table: 1,000-2,100) never waits on it. With Fast DDS's own 20 s lease the
-// 5,000-sample history filled after 2.5 s and every later write blocked a second and failed,
-// stalling a lockstep match (Match.KilledRefereeIsRestartedAndTheScoreIsKept); with the 3 s
-// lease and that history a write still blocked about 0.6 s.
+// is unmatched a few seconds later (the participant lease), and the writer's history outlasts
+// it: a table writing 2,500 states a second (a lockstep table: 1,000-2,100) never waits on it.
+// With Fast DDS's own 20 s lease the 5,000-sample history filled after 2.5 s and every later
+// write blocked a second and failed, stalling a lockstep match
+// (Match.KilledRefereeIsRestartedAndTheScoreIsKept); with the 3 s lease and that history a write
+// still blocked 0.98 s.
 TEST_F(Services, KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableState) {
   const std::string state_file = ::testing::TempDir() + "referee-lease.state";
   ChildProcess referee(
@@ -277,14 +278,16 @@ TEST_F(Services, KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableStat
     std::this_thread::sleep_until(start + std::chrono::microseconds(400) * (i + 1));
   }
   EXPECT_EQ(failed, 0);
-  // A write is a copy into the history and a send: microseconds, 0.185 s seen in a CI run with
-  // a second test on the two cores. A write blocked on a full history waits the writer's
-  // max_blocking_time, 1 s (with 5,000 samples: the first block a full second).
+  // The slowest write, while the dead reader is still matched: 0.09-0.15 s on a quiet machine
+  // (8 runs), 0.185 s in a CI run with a second test on the two cores. A write blocked on a full
+  // history waits the writer's max_blocking_time, 1 s (with 5,000 samples: 0.98 s).
   EXPECT_LT(slowest_write_s, 0.5) << "a write waited on the dead reader (unmatched after "
                                   << unmatched_s << " s)";
   ASSERT_GT(unmatched_s, 0) << "the dead reader was never unmatched";
-  // Fast DDS 2.9 found a dead participant 3.1-6.9 s after the kill with a 3 s lease (10 runs):
-  // the lease, up to one more lease until its check, and up to one announcement period (1 s).
+  // Fast DDS 2.9 found the dead participant 3.1-4.9 s after the kill in 16 of 18 runs, 6.9 s
+  // once, and 10.3 s once in a run at 3,000 states/s whose writes were already blocking (its
+  // writer checked the match only between writes): the 3 s lease, counted from the last
+  // announcement (up to 1 s before the kill), and the lease check's own period.
   EXPECT_LT(unmatched_s, 2 * bus::kLeaseS + 1.5);
 }
 

@@ -116,12 +116,6 @@ dds::DomainParticipantQos base_qos(const std::string& profile_file) {
 
 }  // namespace
 
-std::string default_profile_file() {
-  std::lock_guard lock(g_profile_mutex);
-  if (const char* v = std::getenv("FASTDDS_DEFAULT_PROFILES_FILE"); v && *v) return v;
-  return fastrtps_profile_file();
-}
-
 Participant::Participant(const std::string& name, const std::string& profile_file) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   int domain = 0;

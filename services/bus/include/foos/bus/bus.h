@@ -167,13 +167,10 @@ class Reader {
   Listener listener_;
 };
 
-// The profile file named by FASTDDS_DEFAULT_PROFILES_FILE (or Fast DDS 2's name for it,
-// FASTRTPS_DEFAULT_PROFILES_FILE); empty if neither is set.
-std::string default_profile_file();
-
 // One DDS participant: created from the default profile of `profile_file`, or of the file
-// default_profile_file() names (see deploy/dds/), on domain FOOS_DOMAIN (default 0). A file
-// that is missing or not valid XML is refused (std::runtime_error naming it).
+// named by FASTDDS_DEFAULT_PROFILES_FILE or FASTRTPS_DEFAULT_PROFILES_FILE (Fast DDS 2's name;
+// see deploy/dds/), or without any with UDP only, on domain FOOS_DOMAIN (default 0). A file that
+// is missing or not valid XML is refused (std::runtime_error naming it).
 class Participant {
  public:
   explicit Participant(const std::string& name, const std::string& profile_file = "");
