@@ -212,17 +212,38 @@ TEST_F(Agent, TableStateWithNanIsDroppedCountedAndAnsweredWithHold) {
   m.table_id("t1");
   m.ball().x_m(-0.05);
   m.ball().in_play(true);
-  for (uint64_t tick = 0; tick < 20; tick += 2) {
+  uint64_t tick = 0;
+  const auto write = [&](bool nan) {
     m.tick(tick);
     m.time_s(tick * 0.01);
-    m.rods()[2].lateral().position(tick == 10 ? std::nan("") : 0.0);
+    m.rods()[2].lateral().position(nan ? std::nan("") : 0.0);
     states.write(m);
+    tick += 2;
     std::this_thread::sleep_for(20ms);
+  };
+  // Our reader of commands matched the agent's writer, but the agent's writer may match our
+  // reader a moment later and a volatile writer's samples before that are nobody's: finite
+  // states until one command has come back, so that the whole loop is known to be connected.
+  ASSERT_TRUE(eventually(
+      [&] {
+        write(false);
+        std::lock_guard l(b.mutex);
+        return !b.commands.empty();
+      },
+      10s))
+      << agent.output();
+  size_t before = 0;
+  {
+    std::lock_guard l(b.mutex);
+    before = b.commands.size();
   }
+  const uint64_t nan_tick = tick + 10;
+  while (tick < nan_tick + 10) write(tick == nan_tick);
+  // One answer per state: 5 finite, the NaN one, 4 finite.
   ASSERT_TRUE(eventually(
       [&] {
         std::lock_guard l(b.mutex);
-        return b.commands.size() >= 10;
+        return b.commands.size() >= before + 10;
       },
       5s))
       << agent.output();
@@ -236,11 +257,14 @@ TEST_F(Agent, TableStateWithNanIsDroppedCountedAndAnsweredWithHold) {
       << agent.output();
   {
     std::lock_guard l(b.mutex);
+    int answered = 0;
     for (const auto& c : b.commands) {
-      if (c.tick() == 10) {
+      if (c.tick() == nan_tick) {
+        ++answered;
         EXPECT_EQ(c.rods()[0].mode(), 0) << "the NaN tick must be a hold";
       }
     }
+    EXPECT_EQ(answered, 1) << "the NaN tick is answered once";
   }
   EXPECT_TRUE(agent.running());
   agent.kill(SIGINT);
