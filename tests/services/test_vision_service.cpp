@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <thread>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -195,6 +196,10 @@ TEST_F(VisionService, VideoFileSourceGivesTheSameEstimatesAsTheDdsSource) {
       p, bus::kBallTopic, [&](msg::BallEstimate&&) { ++n; });
   ASSERT_TRUE(frames.wait_for_readers(1, 10s)) << vision.output();
   ASSERT_TRUE(ball_reader.wait_for_writers(1, 10s)) << vision.output();
+  // Our reader has matched the service's writer, which may match our reader a moment later: an
+  // estimate written before that reaches nobody, and every frame here must be answered. (The
+  // other test waits for the drop count first, which takes longer than this.)
+  std::this_thread::sleep_for(500ms);
   for (size_t i = 0; i < filmed.images.size(); ++i) {
     frames.write(frame_msg(filmed.images[i], i, i / 200.0));
     ASSERT_TRUE(eventually([&] { return n.load() == i + 1; }, 5s)) << n.load();
