@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "table_fixture.h"
 
@@ -301,8 +302,54 @@ TEST_F(Pin, TheCaptureSpeedSeparatesHeldFromBouncedBalls) {
     place_ball(state, 0.10, 0.0, factor * capture, 0.0);
     run(0.3);
     EXPECT_EQ(count(EventType::Pinned), factor < 1 ? 1 : 0) << factor;
-    if (factor > 1) EXPECT_LT(state.ball.vx_mps, 0) << "bounced back";
+    if (factor > 1) {
+      EXPECT_LT(state.ball.vx_mps, 0) << "bounced back";
+    }
   }
+}
+
+// Above the capture speed a foot held still cannot keep the ball, but one turning along with it
+// can: the capture speed is relative to the foot (omega * depth, up to 4.84 m/s at 80 rad/s).
+// The receiver of a forward pass decides every 20 ms, so it starts the turn when the ball is
+// somewhere within one decision's travel of where it should: what it can count on is the
+// fraction of trigger distances in that window that are caught. At 2.4 m/s (the half-power
+// straight kick) a full-power turn from -0.4 rad catches nearly all of them; at 4.7 m/s (the
+// angled pass of docs/results.md, Fig. 8) no start angle's window catches more than a few.
+TEST_F(Pin, AFootTurningAlongWithAFastBallTakesItOnlyWithinANarrowTiming) {
+  const double rod_x = model.rods[kHomeAttack].x_m;
+  // Whether a ball rolled at `speed` is pinned and still held 0.3 s after it reached the rod,
+  // the rod turning at full power from when the ball is within `d` of it until it pins.
+  const auto held = [&](double speed, double angle, double d) {
+    state = initial_state(model);
+    events.clear();
+    raise_all_rods();
+    place_rod(model, state, kHomeAttack, 0.0, angle);
+    place_ball(state, rod_x - 0.35, 0.0, speed, 0.0);
+    commands = hold_all();
+    run(0.35 / speed + 0.3, [&] {
+      const bool turn = state.ball.pinned_by < 0 && state.ball.x_m > rod_x - d;
+      commands[kHomeAttack].rotary =
+          turn ? AxisCommand::power(1.0) : AxisCommand::hold_position();
+    });
+    return state.ball.pinned_by >= 0;
+  };
+  // Held still, at any angle: never at 2.4 m/s.
+  for (double angle = -1.0; angle <= 1.0 + 1e-9; angle += 0.2) {
+    EXPECT_FALSE(held(2.4, angle, -1.0)) << angle;
+  }
+  // The best window of one decision's travel (48 mm at 2.4 m/s, 94 mm at 4.7), trigger
+  // distances every 4 mm.
+  const auto best_window = [&](double speed, double angle) {
+    std::vector<int> caught;
+    for (double d = 0.004; d <= 0.3; d += 0.004) caught.push_back(held(speed, angle, d));
+    const int w = static_cast<int>(std::lround(speed * 0.02 / 0.004));
+    double best = 0;
+    for (size_t k = 0; k + w <= caught.size(); ++k)
+      best = std::max(best, std::accumulate(caught.begin() + k, caught.begin() + k + w, 0.0) / w);
+    return best;
+  };
+  EXPECT_GE(best_window(2.4, -0.4), 0.9);
+  for (double angle : {-1.0, -0.6, -0.2, 0.2}) EXPECT_LE(best_window(4.7, angle), 0.25) << angle;
 }
 
 TEST_F(Pin, BallRunningIntoTheToeFromInFrontIsNotPinned) {
