@@ -21,7 +21,9 @@ using namespace foos::sim2d;
 namespace {
 
 [[noreturn]] void usage(const char* why) {
-  std::fprintf(stderr, "catch_map: %s\nusage: catch_map [--hold S] [--give U] [--config TABLE.yaml]\n", why);
+  std::fprintf(stderr,
+               "catch_map: %s\nusage: catch_map [--hold S] [--give U] [--config TABLE.yaml]\n",
+               why);
   std::exit(2);
 }
 
@@ -113,7 +115,8 @@ int main(int argc, char** argv) {
       for (double v : cushion_speeds) {
         std::vector<int> held(nd, 0);
         for (int k = 0; k < nd; ++k)
-          for (double dy : offsets) held[k] += roll_at(model, rod, angle, v, dy, hold_s, give_u, dd * (k + 1)).held;
+          for (double dy : offsets)
+            held[k] += roll_at(model, rod, angle, v, dy, hold_s, give_u, dd * (k + 1)).held;
         const int w = std::max(1, static_cast<int>(std::lround(v * decision_s / dd)));
         int best = -1, at = 0;
         for (int k = 0; k + w <= nd; ++k) {

@@ -317,8 +317,9 @@ TEST_F(Pin, TheCaptureSpeedSeparatesHeldFromBouncedBalls) {
 // angled pass of docs/results.md, Fig. 8) no start angle's window catches more than a few.
 TEST_F(Pin, AFootTurningAlongWithAFastBallTakesItOnlyWithinANarrowTiming) {
   const double rod_x = model.rods[kHomeAttack].x_m;
-  // Whether a ball rolled at `speed` is pinned and still held 0.3 s after it reached the rod,
-  // the rod turning at full power from when the ball is within `d` of it until it pins.
+  // Whether a ball rolled at `speed` from 0.35 m is pinned 0.3 s after it would reach the rod
+  // at that speed, the rod turning at full power from when the ball is within `d` of it until
+  // it pins (d < 0: held still).
   const auto held = [&](double speed, double angle, double d) {
     state = initial_state(model);
     events.clear();
