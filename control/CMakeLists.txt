@@ -1,14 +1,24 @@
-# Rod controller: turns agents' rod commands (hold, power, discrete, target, primitives) into
-# motor commands at the control rate. Plain library, no DDS; services/ wires it to topics.
+# Rod control: turns agents' rod commands (hold, power, discrete, target, primitives) into
+# motor commands at the control rate, a side at a time (SideController), and the in-process
+# table loop (TableLoop: controllers -> motors -> physics step). Plain library, no DDS;
+# services/ binds it to topics.
 add_library(foos_control STATIC
   src/controller_config.cpp
   src/pid.cpp
   src/rod_command.cpp
   src/rod_controller.cpp
+  src/side_controller.cpp
+  src/table_loop.cpp
 )
 target_include_directories(foos_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(foos_control PUBLIC cxx_std_20)
-target_link_libraries(foos_control PUBLIC foos_config)
+target_link_libraries(foos_control PUBLIC foos_config foos_sim2d)
+
+# Scenario files: a table, a ball, rods and timed commands (through the table loop), run for a
+# duration. Used by `foos scenario` and by the tests.
+add_library(foos_scenario STATIC src/scenario.cpp)
+target_include_directories(foos_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(foos_scenario PUBLIC foos_control)
 
 # Rule-based players (paper 001's opponents, a KiRo-style full-table player) and in-process
 # matches on a simulated table. Side frame throughout; no DDS.

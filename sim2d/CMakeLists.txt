@@ -10,6 +10,7 @@ add_library(foos_sim2d STATIC
   src/table_state.cpp
   src/physics_world.cpp
   src/step.cpp
+  src/motor_inputs.cpp
   src/batch.cpp
   src/match.cpp
   src/render.cpp
@@ -18,12 +19,6 @@ target_include_directories(foos_sim2d PUBLIC include)
 target_link_libraries(foos_sim2d PUBLIC foos_config box2d::box2d Threads::Threads
                                         opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 target_include_directories(foos_sim2d SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-
-# Scenario files: a table, a ball, rods and timed commands (through the control library), run
-# for a duration. Used by `foos scenario` and by the tests.
-add_library(foos_scenario STATIC src/scenario.cpp)
-target_include_directories(foos_scenario PUBLIC include)
-target_link_libraries(foos_scenario PUBLIC foos_sim2d foos_control)
 
 # Which balls a figure held still catches, by rod angle and ball speed (docs/results.md, Fig. 8).
 add_executable(catch_map src/catch_map.cpp)

@@ -8,7 +8,6 @@ namespace {
 
 using sim2d::rod_of;
 using sim2d::rod_value_to_side_frame;
-using sim2d::rod_value_to_table_frame;
 
 RodGeometry rod_geometry(const sim2d::TableModel& model, int rod, int side) {
   const sim2d::RodConfig& rc = model.config.rods[rod];
@@ -20,11 +19,6 @@ RodGeometry rod_geometry(const sim2d::TableModel& model, int rod, int side) {
     g.figure_y_m[k] = rod_value_to_side_frame(side, (k - (rc.figures - 1) / 2.0) * rc.spacing_m);
   std::sort(g.figure_y_m.begin(), g.figure_y_m.begin() + g.figures);
   return g;
-}
-
-AxisPrimitives mirrored(int side, AxisPrimitives p) {
-  for (Primitive& step : p.steps) step.u = rod_value_to_table_frame(side, step.u);
-  return p;
 }
 
 }  // namespace
@@ -74,25 +68,6 @@ PlayerView view_of(const sim2d::TableModel& /*model*/, const sim2d::TableState& 
     }
   }
   return v;
-}
-
-RodCommand command_to_table_frame(int side, const RodCommand& c) {
-  RodCommand t = c;
-  switch (c.mode) {
-    case Mode::Hold:
-      break;
-    case Mode::Power:
-    case Mode::Discrete:
-    case Mode::Target:
-      t.lateral = rod_value_to_table_frame(side, c.lateral);
-      t.rotary = rod_value_to_table_frame(side, c.rotary);
-      break;
-    case Mode::Primitives:
-      t.lateral_primitives = mirrored(side, c.lateral_primitives);
-      t.rotary_primitives = mirrored(side, c.rotary_primitives);
-      break;
-  }
-  return t;
 }
 
 RodCommand target_command(double lateral_fraction, double angle_rad) {

@@ -9,15 +9,13 @@ namespace foos::control {
 
 namespace {
 
-ControllerConfig rod_controller_config(const MatchSetup& setup, const sim2d::TableModel& model,
-                                       int rod) {
-  ControllerConfig c = setup.control;
-  c.limits.travel_m = model.rods[rod].travel_m;
-  return c;
-}
-
-sim2d::AxisCommand to_motor(const AxisOutput& a) {
-  return a.hold ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u);
+LoopRates match_rates(const MatchSetup& setup, const sim2d::TableModel& model) {
+  if (setup.control_steps < 1)
+    throw std::invalid_argument("MatchSetup.control_steps: must be >= 1, got " +
+                                std::to_string(setup.control_steps));
+  return {.control_steps = setup.control_steps,
+          .decision_steps =
+              std::max(1, static_cast<int>(std::lround(kDecisionPeriod_s / model.step_s)))};
 }
 
 // A kick that sends the ball toward the other goal faster than this counts as a shot.
@@ -29,41 +27,23 @@ PlayerTable::PlayerTable(const MatchSetup& setup, Player* home, Player* away)
     : model_(sim2d::build_model(setup.table, setup.table_seed)),
       state_(sim2d::initial_state(model_)),
       players_{home, away},
-      motors_(sim2d::hold_all()),
-      decision_steps_(
-          std::max(1, static_cast<int>(std::lround(kDecisionPeriod_s / model_.step_s)))),
-      control_steps_(setup.control_steps) {
-  if (control_steps_ < 1)
-    throw std::invalid_argument("MatchSetup.control_steps: must be >= 1, got " +
-                                std::to_string(control_steps_));
-  for (int rod = 0; rod < sim2d::kRods; ++rod)
-    controllers_.emplace_back(rod_controller_config(setup, model_, rod));
+      loop_(model_, setup.control, match_rates(setup, model_)) {
   if (setup.rules) match_.emplace(*setup.rules);
   for (int side = 0; side < sim2d::kSides; ++side)
     if (players_[side]) players_[side]->reset(derive_seed(setup.player_seed, side));
 }
 
 void PlayerTable::step() {
-  if (state_.step_count % decision_steps_ == 0) {
+  if (loop_.decision_due(state_)) {
     for (int side = 0; side < sim2d::kSides; ++side) {
       if (!players_[side]) continue;
       const auto commands = players_[side]->decide(view_of(model_, state_, side));
-      for (int role = 0; role < kRodsPerSide; ++role) {
-        const int rod = sim2d::rod_of(side, static_cast<Role>(role));
-        const RodCommand table_command = command_to_table_frame(side, commands[role]);
-        if (!controllers_[rod].set_command(table_command, state_.time_s).ok)
-          ++stats_.refused_commands;
-      }
+      for (const CommandResult& r : loop_.side(side).command(commands, state_.time_s))
+        if (!r.ok) ++stats_.refused_commands;
     }
   }
-  for (int rod = 0; rod < sim2d::kRods && state_.step_count % control_steps_ == 0; ++rod) {
-    const sim2d::RodState& r = state_.rods[rod];
-    const RodOutput out =
-        controllers_[rod].update({state_.time_s, r.lateral.position, r.rotary.position});
-    motors_[rod] = {to_motor(out.lateral), to_motor(out.rotary)};
-  }
   events_.clear();
-  sim2d::step(model_, state_, motors_, &events_);
+  loop_.step(model_, state_, &events_);
   ++stats_.steps;
   stats_.duration_s = state_.time_s;
   for (const sim2d::Event& e : events_) {

@@ -8,16 +8,6 @@
 
 namespace foos::learning {
 
-control::ControllerConfig task_controller_config(const sim2d::TableModel& model, int rod) {
-  control::ControllerConfig c;
-  c.limits.travel_m = model.rods[rod].travel_m;
-  return c;
-}
-
-sim2d::AxisCommand to_motor_command(const control::AxisOutput& a) {
-  return a.hold ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u);
-}
-
 namespace {
 
 int checked_side(const std::string& name, int side, int max_steps, int decision_steps) {
@@ -40,7 +30,7 @@ RodTask::RodTask(const std::string& name, const sim2d::TableModel& model, int si
       max_steps_(max_steps),
       decision_steps_(decision_steps),
       roles_(std::move(roles)),
-      motors_(sim2d::hold_all()),
+      loop_(model_),
       history_(layout),
       movement_(action_space, static_cast<int>(roles_.size())) {
   for (control::Role r : roles_) drive(sim2d::rod_of(side_, r));
@@ -52,17 +42,16 @@ void RodTask::set_discrete_power(const DiscretePower& power) {
 }
 
 int RodTask::drive(int rod) {
-  driven_.push_back({rod, control::RodController(task_controller_config(model_, rod))});
+  driven_.push_back(rod);
   return static_cast<int>(driven_.size()) - 1;
 }
 
 void RodTask::reset_controller(int k) {
-  driven_[k].controller = control::RodController(task_controller_config(model_, driven_[k].rod));
+  loop_.side(sim2d::rod_side(driven_[k])).reset(sim2d::rod_role(driven_[k]));
 }
 
 void RodTask::start_episode() {
-  for (size_t k = 0; k < driven_.size(); ++k) reset_controller(static_cast<int>(k));
-  motors_ = sim2d::hold_all();
+  loop_.reset();
   steps_ = 0;
   restart_history();
 }
@@ -95,20 +84,13 @@ std::vector<control::RodCommand> RodTask::side_commands(const Action& action) co
 double RodTask::start_decision(const std::vector<control::RodCommand>& commands,
                                const Action& action, bool shaping) {
   for (size_t k = 0; k < commands.size(); ++k)
-    driven_[k].controller.set_command(control::command_to_table_frame(side_, commands[k]),
-                                      state_.time_s);
+    loop_.side(side_).command(roles_[k], commands[k], state_.time_s);
   return shaping ? movement_(action) : 0.0;
 }
 
 void RodTask::physics_step() {
-  for (Driven& d : driven_) {
-    const sim2d::RodState& r = state_.rods[d.rod];
-    const control::RodOutput out =
-        d.controller.update({state_.time_s, r.lateral.position, r.rotary.position});
-    motors_[d.rod] = {to_motor_command(out.lateral), to_motor_command(out.rotary)};
-  }
   events_.clear();
-  sim2d::step(model_, state_, motors_, &events_);
+  loop_.step(model_, state_, &events_);
 }
 
 bool RodTask::ball_out_of_reach(int rod, double margin_m) const {

@@ -128,7 +128,7 @@ class Agent {
       input_.poll(now);
     }
     msg::SimControl bye = registration();
-    bye.kind(1);
+    bye.kind(static_cast<uint8_t>(lockstep::Kind::Unregister));
     control_writer_.write(bye);
     std::lock_guard lock(mutex_);
     input_.stop();
@@ -296,7 +296,7 @@ class Agent {
   }
 
   msg::SimControl registration() const {
-    return service::registration(o_.common.table_id, name_, service::kPlayerAgent, side_,
+    return service::registration(o_.common.table_id, name_, lockstep::Role::Player, side_,
                                  o_.common.decision_ticks);
   }
 

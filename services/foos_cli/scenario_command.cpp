@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "foos/sim2d/scenario.h"
+#include "foos/control/scenario.h"
 
 namespace foos::cli {
 
@@ -14,15 +14,15 @@ namespace {
 
 struct ScenarioOptions {
   std::string file;
-  sim2d::ScenarioOutputs outputs;
+  control::ScenarioOutputs outputs;
   std::optional<double> video_slowdown;
   bool quiet = false;
 };
 
 int run(const ScenarioOptions& options) {
   try {
-    const sim2d::Scenario scenario = sim2d::load_scenario(options.file);
-    sim2d::ScenarioOutputs outputs = options.outputs;
+    const control::Scenario scenario = control::load_scenario(options.file);
+    control::ScenarioOutputs outputs = options.outputs;
     outputs.video_slowdown = options.video_slowdown;
     if (!options.quiet) {
       if (!scenario.description.empty()) std::printf("%s\n", scenario.description.c_str());
@@ -31,8 +31,8 @@ int run(const ScenarioOptions& options) {
         for (const sim2d::Event& e : events) std::printf("%s\n", sim2d::describe(e).c_str());
       };
     }
-    const sim2d::ScenarioResult result = sim2d::run_scenario(scenario, outputs);
-    if (!options.quiet) std::printf("%s\n", sim2d::summary(result).c_str());
+    const control::ScenarioResult result = control::run_scenario(scenario, outputs);
+    if (!options.quiet) std::printf("%s\n", control::summary(result).c_str());
     return kExitOk;
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "foos scenario: %s\n", e.what());

@@ -1,4 +1,4 @@
-// `foos scenario FILE.yaml`: runs a scenario file (foos/sim2d/scenario.h) and prints its events.
+// `foos scenario FILE.yaml`: runs a scenario file (foos/control/scenario.h) and prints its events.
 #pragma once
 
 #include "command.h"

@@ -31,7 +31,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kDefaultFps = 200;  // SPEC.md's camera
+constexpr double kDefaultFps = 200;  // docs/spec.md's camera
 
 struct TrackOptions {
   std::string input;

@@ -71,7 +71,7 @@ class Opponent {
       input_.poll(std::chrono::steady_clock::now());
     }
     msg::SimControl bye = registration();
-    bye.kind(1);
+    bye.kind(static_cast<uint8_t>(lockstep::Kind::Unregister));
     control_writer_.write(bye);
     std::lock_guard lock(mutex_);
     input_.stop();  // the reader lives on until destruction: nothing more is published
@@ -97,7 +97,7 @@ class Opponent {
   }
 
   msg::SimControl registration() const {
-    return service::registration(o_.common.table_id, name_, service::kPlayerAgent, side_,
+    return service::registration(o_.common.table_id, name_, lockstep::Role::Player, side_,
                                  o_.common.decision_ticks);
   }
   void announce() { control_writer_.write(registration()); }

@@ -147,7 +147,7 @@ class Referee {
         std::filesystem::remove(state_file_);  // the next match starts afresh
         // Stay registered no longer: the simulator must not wait for a referee that is gone.
         msg::SimControl bye = base();
-        bye.kind(1);
+        bye.kind(static_cast<uint8_t>(lockstep::Kind::Unregister));
         control_writer_.write(bye);
         std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let the last samples out
         return 0;
@@ -158,13 +158,14 @@ class Referee {
 
  private:
   msg::SimControl base() const {
-    return service::registration(o_.common.table_id, kName, service::kRefereeAgent, 255,
+    return service::registration(o_.common.table_id, kName, lockstep::Role::Referee, 255,
                                  o_.common.decision_ticks);
   }
 
   void ack(uint64_t tick, const sim2d::Action& a) {
     msg::SimControl c = base();
-    c.kind(tick == UINT64_MAX ? 0 : 2);
+    c.kind(
+        static_cast<uint8_t>(tick == UINT64_MAX ? lockstep::Kind::Register : lockstep::Kind::Ack));
     c.tick(tick == UINT64_MAX ? 0 : tick);
     c.action(static_cast<uint8_t>(a.kind));
     c.x_m(a.x_m);

@@ -1,5 +1,5 @@
 // foos-sim: runs sim2d and serves it on DDS. Publishes table_state and rod_feedback each tick,
-// takes motor_command and sim_control. Two clocks (SPEC.md): realtime paces ticks to the wall
+// takes motor_command and sim_control. Two clocks (docs/spec.md): realtime paces ticks to the wall
 // clock; lockstep publishes tick k, waits until every registered agent answered tick k, then
 // steps, so no agent ever misses a tick and the run goes as fast as the slowest participant.
 #include <algorithm>
@@ -14,8 +14,10 @@
 #include <thread>
 
 #include "foos/bus/bus.h"
+#include "foos/lockstep/roster.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
+#include "foos/sim2d/motor_inputs.h"
 #include "foos/vision/sim_camera.h"
 
 using namespace foos;
@@ -25,14 +27,7 @@ namespace {
 
 constexpr const char* kName = "foos-sim";
 
-enum Role : uint8_t { kControl = 0, kPlayer = 1, kReferee = 2, kObserver = 3, kSensor = 4 };
-
-struct Agent {
-  uint8_t role, side;
-  uint32_t period_ticks;
-  uint64_t answered_tick = UINT64_MAX;  // the last tick it answered
-  bool lost = false;                    // stopped answering: not waited for until it answers
-};
+using lockstep::Role;
 
 struct Options {
   service::CommonOptions common;
@@ -53,6 +48,7 @@ class Simulator {
       : o_(o),
         model_(service::load_model(o.common)),
         state_(sim2d::initial_state(model_)),
+        motors_(o.motor_watchdog_s),
         participant_(kName, o.common.dds_profile),
         state_writer_(participant_, bus::kTableStateTopic),
         feedback_writer_(participant_, bus::kRodFeedbackTopic),
@@ -72,7 +68,6 @@ class Simulator {
           on_control(m, waiting_tick_);
           wake_.notify_one();  // also a registration, which the start waits for
         }) {
-    commands_ = sim2d::hold_all();
     if (!o.camera_file.empty()) {
       camera_.emplace(vision::load_sim_camera_config(o.camera_file), model_);
       camera_writer_.emplace(participant_, bus::kCameraFrameTopic);
@@ -171,29 +166,22 @@ class Simulator {
       if (attempt == 0)
         service::log(kName, std::string(topic) + " tick " + std::to_string(tick) +
                                 ": write failed (a reader does not acknowledge: killed, or too "
-                                "slow); " + std::to_string(++failed_writes_) +
-                                " writes failed so far" + (again ? ", writing it again" : ""));
+                                "slow); " +
+                                std::to_string(++failed_writes_) + " writes failed so far" +
+                                (again ? ", writing it again" : ""));
       if (!again || bus::Shutdown::requested()) return;
     }
   }
 
   void wait_for_registrations() {
-    auto waited = [&] {
-      int n = 0;
-      for (const auto& [id, a] : agents_) n += waits_for(a);
-      return n;
-    };
-    auto players = [&] {
-      int n = 0;
-      for (const auto& [id, a] : agents_) n += a.role == kPlayer;
-      return n;
-    };
+    auto waited = [&] { return roster_.waited_count(); };
+    auto players = [&] { return roster_.count(Role::Player); };
     // And every registered agent's reader must have matched, or it misses the first ticks
     // (volatile topics) and lockstep loses it: controls read rod_feedback, players and
     // referees table_state.
     auto matched = [&] {
-      int controls = 0, others = 0;
-      for (const auto& [id, a] : agents_) (a.role == kControl ? controls : others) += 1;
+      const int controls = roster_.count(Role::Control);
+      const int others = static_cast<int>(roster_.agents().size()) - controls;
       return feedback_writer_.matched() >= controls && state_writer_.matched() >= others;
     };
     auto ready = [&] {
@@ -202,10 +190,9 @@ class Simulator {
     };
     std::unique_lock lock(mutex_);
     if (ready()) return;
-    service::log(kName, "waiting for " + std::to_string(o_.wait_agents) +
-                            " agents and " + std::to_string(o_.wait_players) +
-                            " players to register and " + std::to_string(o_.wait_readers) +
-                            " table_state readers");
+    service::log(kName, "waiting for " + std::to_string(o_.wait_agents) + " agents and " +
+                            std::to_string(o_.wait_players) + " players to register and " +
+                            std::to_string(o_.wait_readers) + " table_state readers");
     // Said again every 5 s, so that a cluster that cannot start (a crashed recorder, a player
     // that never came) shows what it lacks.
     auto said = Clock::now();
@@ -225,14 +212,7 @@ class Simulator {
 
   // Whether every registered agent that answers `tick` has (mutex_ held). A sensor answers
   // only ticks with frames.
-  bool answered(uint64_t tick) const {
-    for (const auto& [id, a] : agents_) {
-      if (a.lost || !waits_for(a) || tick % a.period_ticks != 0) continue;
-      if (a.role == kSensor && !frames_this_tick_) continue;
-      if (a.answered_tick == UINT64_MAX || a.answered_tick < tick) return false;
-    }
-    return true;
-  }
+  bool answered(uint64_t tick) const { return roster_.answered(tick, frames_this_tick_); }
 
   // Lockstep: every registered agent that answers this tick must have; one that stays silent
   // for lockstep_timeout_s is marked lost (logged) so a crashed agent cannot stall the table.
@@ -244,15 +224,10 @@ class Simulator {
     // Slices of 5 ms, to notice a shutdown.
     while (!answered(tick) && !bus::Shutdown::requested()) {
       if (Clock::now() > deadline) {
-        for (auto& [id, a] : agents_)
-          if (!a.lost && waits_for(a) && tick % a.period_ticks == 0 &&
-              !(a.role == kSensor && !frames_this_tick_) &&
-              (a.answered_tick == UINT64_MAX || a.answered_tick < tick)) {
-            a.lost = true;
-            service::log(kName, "agent " + id + " did not answer tick " + std::to_string(tick) +
-                                    " in " + std::to_string(o_.lockstep_timeout_s) +
-                                    " s: no longer waiting for it");
-          }
+        for (const std::string& id : roster_.give_up(tick, frames_this_tick_))
+          service::log(kName, "agent " + id + " did not answer tick " + std::to_string(tick) +
+                                  " in " + std::to_string(o_.lockstep_timeout_s) +
+                                  " s: no longer waiting for it");
         break;
       }
       wake_.wait_until(lock, std::min(deadline, Clock::now() + std::chrono::milliseconds(5)));
@@ -260,61 +235,51 @@ class Simulator {
     const double us = std::chrono::duration<double, std::micro>(Clock::now() - started).count();
     (tick % o_.common.decision_ticks == 0 ? decision_waits_us_ : tick_waits_us_).push_back(us);
   }
-  // The simulator waits for the controls (their motor command is the answer) and the referee
-  // (its ack); players answer their control, observers no one.
-  // A sensor (the vision service) acks each of its ticks once it has published what it saw.
-  static bool waits_for(const Agent& a) {
-    return a.role == kControl || a.role == kReferee || a.role == kSensor;
-  }
-
   void on_motor(const msg::MotorCommand& m) {
     drops_.received();
     if (m.table_id() != o_.common.table_id)
       return drops_.drop("motor_command for table '" + m.table_id() + "', not served here");
-    if (m.side() > 1)
-      return drops_.drop("motor_command side " + std::to_string(m.side()) + " (0 home, 1 away)");
-    for (int r = 0; r < 4; ++r)
-      for (const msg::AxisDrive* a : {&m.rods()[r].lateral(), &m.rods()[r].rotary()})
-        if (!a->hold() && !(std::isfinite(a->u()) && std::abs(a->u()) <= 1.0f))
-          return drops_.drop("motor_command power " + std::to_string(a->u()) +
-                             " is not in [-1, 1]");
-    for (int r = 0; r < 4; ++r) {
-      auto axis = [](const msg::AxisDrive& a) {
-        return a.hold() ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u());
-      };
-      commands_[m.side() * 4 + r] = {axis(m.rods()[r].lateral()), axis(m.rods()[r].rotary())};
-    }
-    last_motor_time_[m.side()] = state_.time_s;
-    for (auto& [id, a] : agents_)
-      if (a.role == kControl && a.side == m.side()) a.answered_tick = m.tick(), a.lost = false;
+    std::string error;
+    const std::optional<control::SideMotors> motors = service::decode_motors(m, &error);
+    if (!motors) return drops_.drop(error);
+    motors_.set_side(m.side(), *motors, state_.time_s);
+    // A side's motor command is its control's answer.
+    roster_.answer_all(Role::Control, m.side(), m.tick());
   }
 
   void on_control(const msg::SimControl& c, uint64_t tick) {
     drops_.received();
     if (c.table_id() != o_.common.table_id)
       return drops_.drop("sim_control for table '" + c.table_id() + "', not served here");
-    if (c.kind() == 1) {
-      agents_.erase(c.agent_id());
+    const std::optional<lockstep::Kind> kind = lockstep::kind_of(c.kind());
+    if (!kind) return drops_.drop("sim_control kind " + std::to_string(c.kind()) + " (0..4)");
+    if (*kind == lockstep::Kind::Unregister) {
+      roster_.remove(c.agent_id());
       return;
     }
-    if (c.role() > kSensor) return drops_.drop("sim_control role " + std::to_string(c.role()));
+    const std::optional<Role> role = lockstep::role_of(c.role());
+    if (!role) return drops_.drop("sim_control role " + std::to_string(c.role()));
     // Any message of an agent registers it (the topic keeps only each agent's last message).
-    auto [it, fresh] = agents_.try_emplace(
-        c.agent_id(), Agent{c.role(), c.side(), std::max<uint32_t>(1, c.period_ticks())});
-    Agent& a = it->second;
-    if (fresh) service::log(kName, "agent " + c.agent_id() + " registered");
-    if (c.kind() == 3) paused_ = true;
-    if (c.kind() == 4) paused_ = false;
-    if (c.kind() != 2) return;
-    // An ack of a tick this simulator did not publish (a previous run's) is stale.
-    if (c.tick() > tick)
-      return drops_.drop("sim_control ack of tick " + std::to_string(c.tick()) + " > current " +
-                         std::to_string(tick));
-    if (a.answered_tick != UINT64_MAX && c.tick() <= a.answered_tick && a.answered_tick <= tick)
-      return;
-    a.answered_tick = c.tick();
-    a.lost = false;
-    const bool places_ball = c.action() == 1 || (c.action() == 3 && c.ball_in_play());
+    if (roster_.add(c.agent_id(), *role, c.side(), c.period_ticks()))
+      service::log(kName, "agent " + c.agent_id() + " registered");
+    if (*kind == lockstep::Kind::Pause) paused_ = true;
+    if (*kind == lockstep::Kind::Resume) paused_ = false;
+    if (*kind != lockstep::Kind::Ack) return;
+    switch (roster_.ack(c.agent_id(), c.tick(), tick)) {
+      case lockstep::AckResult::Future:  // an ack of a tick this simulator did not publish
+        return drops_.drop("sim_control ack of tick " + std::to_string(c.tick()) + " > current " +
+                           std::to_string(tick));
+      case lockstep::AckResult::Repeated:
+      case lockstep::AckResult::Unknown:
+        return;
+      case lockstep::AckResult::Counted:
+        break;
+    }
+    const std::optional<lockstep::Action> action = lockstep::action_of(c.action());
+    if (!action)
+      return drops_.drop("sim_control action " + std::to_string(c.action()) + " is unknown (0..3)");
+    const bool places_ball = *action == lockstep::Action::PlaceBall ||
+                             (*action == lockstep::Action::Reset && c.ball_in_play());
     const double r = model_.ball_radius_m;
     if (places_ball &&
         (!(std::isfinite(c.x_m()) && std::isfinite(c.y_m()) && std::isfinite(c.vx_mps()) &&
@@ -322,14 +287,18 @@ class Simulator {
          std::abs(c.x_m()) > model_.half_length_m - r ||
          std::abs(c.y_m()) > model_.half_width_m - r || std::hypot(c.vx_mps(), c.vy_mps()) > 20.0))
       return drops_.drop("ball placed outside the field, not finite, or faster than 20 m/s");
-    if (c.action() == 1) {
-      sim2d::place_ball(state_, c.x_m(), c.y_m(), c.vx_mps(), c.vy_mps());
-    } else if (c.action() == 2) {
-      state_.ball.in_play = false;
-    } else if (c.action() == 3) {
-      reset_to(c);
-    } else if (c.action() != 0) {
-      drops_.drop("sim_control action " + std::to_string(c.action()) + " is unknown (0..3)");
+    switch (*action) {
+      case lockstep::Action::None:
+        break;
+      case lockstep::Action::PlaceBall:
+        sim2d::place_ball(state_, c.x_m(), c.y_m(), c.vx_mps(), c.vy_mps());
+        break;
+      case lockstep::Action::RemoveBall:
+        state_.ball.in_play = false;
+        break;
+      case lockstep::Action::Reset:
+        reset_to(c);
+        break;
     }
   }
 
@@ -347,7 +316,7 @@ class Simulator {
     for (int r = 0; r < sim2d::kRods; ++r)
       sim2d::place_rod(model_, state_, r, c.rod_lateral_m()[r], c.rod_angle_rad()[r]);
     if (c.ball_in_play()) sim2d::place_ball(state_, c.x_m(), c.y_m(), c.vx_mps(), c.vy_mps());
-    commands_ = sim2d::hold_all();
+    motors_.hold_all();
     // In the next table state, so that the agent knows its reset is in (its sim_control and
     // the table state are different topics, and its writer may not have matched us yet).
     events_.push_back({sim2d::EventType::Reset, t, -1, -1, -1, static_cast<double>(c.tick())});
@@ -356,13 +325,9 @@ class Simulator {
 
   void advance() {
     // A motor driver's own watchdog: a side whose control went silent holds its rods.
-    for (int side = 0; side < 2; ++side)
-      if (state_.time_s - last_motor_time_[side] > o_.motor_watchdog_s)
-        for (int r = 0; r < 4; ++r)
-          commands_[side * 4 + r] = {sim2d::AxisCommand::hold_position(),
-                                     sim2d::AxisCommand::hold_position()};
+    motors_.expire(state_.time_s);
     for (int i = 0; i < o_.common.tick_steps; ++i) {
-      sim2d::step(model_, state_, commands_, &events_);
+      sim2d::step(model_, state_, motors_.commands(), &events_);
       if (camera_ && state_.time_s >= next_frame_s_ - 1e-9) capture();
     }
   }
@@ -412,10 +377,12 @@ class Simulator {
   Options o_;
   sim2d::TableModel model_;
   sim2d::TableState state_;
-  sim2d::MotorCommands commands_;
+  sim2d::MotorInputs motors_;  // the drives: each side's last motor command, with the watchdog
   std::vector<sim2d::Event> events_;
-  double last_motor_time_[2] = {-1e9, -1e9};
-  std::map<std::string, Agent> agents_;
+  // The simulator waits for the controls (their motor command is the answer), the referee (its
+  // ack) and the sensors (the vision service acks each tick with frames once it has published
+  // what it saw); players answer their control, observers no one.
+  lockstep::Roster roster_{{Role::Control, Role::Referee, Role::Sensor}};
   std::vector<double> decision_waits_us_, tick_waits_us_;
   bool paused_ = false;
   uint64_t failed_writes_ = 0;

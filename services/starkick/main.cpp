@@ -15,8 +15,8 @@
 // decisions; it answers every decision tick (an empty rod_command when nothing changes). Bad
 // input (a table_state with a non-finite number, a lost or non-finite ball estimate) is dropped,
 // counted and logged; after a reset it holds until the simulator's Reset event for it comes
-// back, sending it again every 0.5 s of table time (service::TableReset, as foos-agent does). After --trials trials it ends
-// by itself (status 0); SIGINT ends it cleanly between ticks.
+// back, sending it again every 0.5 s of table time (service::TableReset, as foos-agent does). After
+// --trials trials it ends by itself (status 0); SIGINT ends it cleanly between ticks.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -59,7 +59,6 @@ struct Options {
 struct ConfigFailure : config::ConfigError {
   using config::ConfigError::ConfigError;
 };
-
 
 class StarKick {
  public:
@@ -122,7 +121,7 @@ class StarKick {
       }
     }
     msg::SimControl bye = registration();
-    bye.kind(1);
+    bye.kind(static_cast<uint8_t>(lockstep::Kind::Unregister));
     control_writer_.write(bye);
     std::lock_guard lock(mutex_);
     stopped_ = true;
@@ -163,7 +162,7 @@ class StarKick {
   }
 
   msg::SimControl registration() const {
-    return service::registration(o_.common.table_id, name_, service::kPlayerAgent, kSide,
+    return service::registration(o_.common.table_id, name_, lockstep::Role::Player, kSide,
                                  o_.common.decision_ticks);
   }
 

@@ -249,7 +249,7 @@ class Vision {
     ball_writer_.write(b);
     if (ack) {
       msg::SimControl a = registration();
-      a.kind(2);
+      a.kind(static_cast<uint8_t>(lockstep::Kind::Ack));
       a.tick(tick);
       control_writer_.write(a);
     }
@@ -289,7 +289,7 @@ class Vision {
   }
 
   msg::SimControl registration() const {
-    return service::registration(o_.common.table_id, kName, service::kSensorAgent, 255, 1);
+    return service::registration(o_.common.table_id, kName, lockstep::Role::Sensor, 255, 1);
   }
   // Never with mutex_ held (foos-control's note: a sim_control write may be delivered at once).
   void announce() { control_writer_.write(registration()); }

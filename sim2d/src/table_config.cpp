@@ -22,7 +22,7 @@ struct RodDefault {
   double spacing_m;
   double travel_m;
 };
-// SPEC.md's default table, index by role.
+// docs/spec.md's default table, index by role.
 constexpr RodDefault kRodDefaults[kRodsPerSide] = {
     {-0.525, 3, 0.205, 0.120},
     {-0.375, 2, 0.240, 0.180},
@@ -112,7 +112,8 @@ TableConfig parse_table_config(const Node& t) {
   c.pin.lateral_margin_m = pin.number("lateral_margin_m", c.pin.lateral_margin_m, non_negative());
   c.pin.release_gap_m = pin.number("release_gap_m", c.pin.release_gap_m, non_negative());
   c.pin.squeeze_time_s = pin.number("squeeze_time_s", c.pin.squeeze_time_s, positive());
-  c.pin.squeeze_speed_mps = pin.number("squeeze_speed_mps", c.pin.squeeze_speed_mps, non_negative());
+  c.pin.squeeze_speed_mps =
+      pin.number("squeeze_speed_mps", c.pin.squeeze_speed_mps, non_negative());
   pin.finish();
 
   const Node ph = t.child("physics");

@@ -97,7 +97,7 @@ TEST(PlayerFrames, GeometryComesFromTheModelInEachSidesFrame) {
   const sim2d::TableModel model = default_model();
   for (int side : {0, 1}) {
     const PlayerGeometry g = player_geometry(model, side);
-    // Own rods from the own goal outward, the opponent's from the far end: SPEC.md's layout.
+    // Own rods from the own goal outward, the opponent's from the far end: docs/spec.md's layout.
     EXPECT_DOUBLE_EQ(g.own[0].x_m, -0.525);
     EXPECT_DOUBLE_EQ(g.own[3].x_m, 0.225);
     EXPECT_DOUBLE_EQ(g.opponent[0].x_m, 0.525);

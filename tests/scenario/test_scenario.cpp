@@ -8,10 +8,12 @@
 #include <fstream>
 #include <opencv2/videoio.hpp>
 
-#include "foos/sim2d/scenario.h"
+#include "foos/control/scenario.h"
 #include "temp_file.h"
 
-namespace foos::sim2d {
+namespace foos::control {
+
+using namespace foos::sim2d;
 namespace {
 
 std::string example(const std::string& name) {
@@ -364,4 +366,4 @@ TEST(ScenarioFile, OutOfRangePlacementsAndOutputsAreRefused) {
 }
 
 }  // namespace
-}  // namespace foos::sim2d
+}  // namespace foos::control

@@ -42,11 +42,11 @@ TEST_F(TableResetTest, HoldsUntilTheLatestResetsEventAndSendsItAgainMeanwhile) {
   service::SimControlWriter writer(p, bus::kSimControlTopic);
   std::mutex mutex;
   std::vector<msg::SimControl> sent;
-  bus::Reader<msg::SimControl, msg::SimControlPubSubType> reader(
-      p, bus::kSimControlTopic, [&](msg::SimControl&& m) {
-        std::lock_guard l(mutex);
-        sent.push_back(std::move(m));
-      });
+  bus::Reader<msg::SimControl, msg::SimControlPubSubType> reader(p, bus::kSimControlTopic,
+                                                                 [&](msg::SimControl&& m) {
+                                                                   std::lock_guard l(mutex);
+                                                                   sent.push_back(std::move(m));
+                                                                 });
   ASSERT_TRUE(writer.wait_for_readers(1, 10000ms));
   auto sent_ticks = [&] {
     std::lock_guard l(mutex);
@@ -60,7 +60,7 @@ TEST_F(TableResetTest, HoldsUntilTheLatestResetsEventAndSendsItAgainMeanwhile) {
   sim2d::place_ball(s, 0.1, -0.05, 0.3, 0.0);
   sim2d::place_rod(model, s, 2, 0.02, 0.4);
   const msg::SimControl registration =
-      service::registration("t1", "foos-agent.home", service::kPlayerAgent, 0, 2);
+      service::registration("t1", "foos-agent.home", lockstep::Role::Player, 0, 2);
   service::TableReset reset(writer, 0.5);
   EXPECT_FALSE(reset.pending());
   reset.send(service::reset_message(registration, s, 10), 0.10);

@@ -1,4 +1,4 @@
-// Table files: defaults match SPEC.md, overrides apply, and a bad file is refused at load with
+// Table files: defaults match docs/spec.md, overrides apply, and a bad file is refused at load with
 // the file, the key path and the reason.
 #include <gtest/gtest.h>
 
@@ -33,8 +33,8 @@ TEST(TableConfig, DefaultsAreSpecTable) {
   EXPECT_DOUBLE_EQ(m.rods[rod_index("home.goalie")].x_m, -0.525);
   EXPECT_DOUBLE_EQ(m.rods[rod_index("away.attack")].x_m, -0.225);
   EXPECT_DOUBLE_EQ(m.rods[rod_index("home.midfield")].travel_m, 0.060);
-  // SPEC.md: the foot cuts the ball's centre plane while |theta| <~ 35 deg, the toe reaches the
-  // ball's upper half up to ~54.5 deg (0.1 deg).
+  // docs/spec.md: the foot cuts the ball's centre plane while |theta| <~ 35 deg, the toe reaches
+  // the ball's upper half up to ~54.5 deg (0.1 deg).
   EXPECT_NEAR(m.block_angle_rad * 180 / M_PI, 35.15, 0.1);
   EXPECT_NEAR(m.roll_under_angle_rad * 180 / M_PI, 54.47, 0.1);
   EXPECT_EQ(m.rods[0].lateral.latency_steps, 10);

@@ -22,7 +22,7 @@
 namespace foos::vision {
 namespace {
 
-constexpr double kBallZ = 0.0175;              // the ball's centre plane (SPEC.md: radius)
+constexpr double kBallZ = 0.0175;              // the ball's centre plane (docs/spec.md: radius)
 constexpr double kHalfL = 0.6, kHalfW = 0.34;  // half the field, 1.200 x 0.680 m
 
 const std::array<double, 5> kDistortion{-0.25, 0.08, 0.001, -0.0005, -0.01};

@@ -27,7 +27,7 @@ namespace {
 using Eigen::Vector2d;
 using Eigen::Vector4d;
 
-constexpr double kFrame = 0.005;  // 200 fps (SPEC.md)
+constexpr double kFrame = 0.005;  // 200 fps (docs/spec.md)
 
 TrackerGeometry table() {
   return TrackerGeometry::of(sim2d::build_model(sim2d::TableConfig::defaults()));

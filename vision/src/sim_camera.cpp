@@ -25,7 +25,8 @@ using detail::ConvexPolygon;
 
 namespace {
 
-// Markings (metres): SPEC.md's field; the circle stays inside the midfield rods as in render.cpp.
+// Markings (metres): docs/spec.md's field; the circle stays inside the midfield rods as in
+// render.cpp.
 constexpr double kLineHalfWidthM = 0.003;
 constexpr double kEdgeLineHalfWidthM = 0.005;
 constexpr double kEdgeLineInsetM = 0.006;

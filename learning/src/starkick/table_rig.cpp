@@ -9,12 +9,6 @@ namespace {
 
 constexpr double kRaised_rad = 1.5708;  // horizontal: every ball rolls under
 
-control::ControllerConfig controller_config(const sim2d::TableModel& m, int rod) {
-  control::ControllerConfig c;
-  c.limits.travel_m = m.rods[rod].travel_m;
-  return c;
-}
-
 }  // namespace
 
 sim2d::TableModel rig_model(const RigConfig& config, uint64_t seed) {
@@ -29,7 +23,7 @@ TableRig::TableRig(const RigConfig& config, uint64_t seed)
     : config_(config),
       model_(rig_model(config, seed)),
       state_(sim2d::initial_state(model_)),
-      controller_(controller_config(model_, config.rod)),
+      loop_(model_),
       sensor_(config.sensor, model_, seed ^ 0x5eed5eedull),
       rng_(seed * 6364136223846793005ull + 0x0d21e5ull) {}
 
@@ -48,9 +42,8 @@ void TableRig::reset(double lateral_m, double angle_rad) {
   const double angle_error = r.angle_sigma_rad * unit(rng_);
   sim2d::place_rod(model_, state_, config_.rod, lateral_m + lateral_error, angle_rad + angle_error);
   sim2d::place_rod(model_, state_, 4, config_.goalie_lateral_m, 0.0);  // away.goalie upright
-  controller_ = control::RodController(controller_config(model_, config_.rod));
-  control::RodCommand hold;
-  controller_.set_command(hold, state_.time_s);
+  loop_.reset();
+  loop_.rod(config_.rod).set_command(control::RodCommand{}, state_.time_s);  // hold
   sensor_.reset();
   next_tick_s_ = state_.time_s;
   pending_.reset();
@@ -87,22 +80,16 @@ control::RodFeedback TableRig::feedback() const {
 std::vector<sim2d::Event> TableRig::run(double duration_s, const std::function<bool()>& on_tick) {
   std::vector<sim2d::Event> events;
   const auto steps = static_cast<long>(std::lround(duration_s / model_.step_s));
-  sim2d::MotorCommands motors = sim2d::hold_all();
   for (long k = 0; k < steps; ++k) {
     if (on_tick && state_.time_s + 1e-9 >= next_tick_s_) {
       next_tick_s_ += config_.decision_period_s;
       if (!on_tick()) break;
     }
     if (pending_ && state_.time_s + 1e-9 >= pending_start_s_) {
-      controller_.set_command(*pending_, state_.time_s);
+      loop_.rod(config_.rod).set_command(*pending_, state_.time_s);
       pending_.reset();
     }
-    const control::RodOutput out = controller_.update(feedback());
-    auto axis = [](const control::AxisOutput& a) {
-      return a.hold ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u);
-    };
-    motors[config_.rod] = {axis(out.lateral), axis(out.rotary)};
-    sim2d::step(model_, state_, motors, &events);
+    loop_.step(model_, state_, &events);
     sensor_.observe(state_);
   }
   return events;

@@ -72,6 +72,55 @@ msg::RodFeedback feedback_msg(const std::string& table_id, uint64_t tick,
   return m;
 }
 
+control::TableFeedback feedback_of(const msg::RodFeedback& m) {
+  control::TableFeedback f;
+  f.time_s = m.time_s();
+  for (int r = 0; r < sim2d::kRods; ++r) {
+    f.lateral_m[r] = m.lateral_m()[r];
+    f.angle_rad[r] = m.angle_rad()[r];
+  }
+  return f;
+}
+
+msg::MotorCommand motor_msg(const std::string& table_id, int side, uint64_t tick,
+                            const control::SideMotors& motors) {
+  msg::MotorCommand out;
+  out.table_id(table_id);
+  out.side(static_cast<uint8_t>(side));
+  out.tick(tick);
+  auto axis = [](const sim2d::AxisCommand& a) {
+    msg::AxisDrive d;
+    d.hold(a.hold);
+    d.u(a.hold ? 0.0f : a.u);
+    return d;
+  };
+  for (int role = 0; role < sim2d::kRodsPerSide; ++role) {
+    out.rods()[role].lateral(axis(motors[role].lateral));
+    out.rods()[role].rotary(axis(motors[role].rotary));
+  }
+  return out;
+}
+
+std::optional<control::SideMotors> decode_motors(const msg::MotorCommand& m, std::string* error) {
+  if (m.side() > 1) {
+    *error = "motor_command side " + std::to_string(m.side()) + " (0 home, 1 away)";
+    return std::nullopt;
+  }
+  control::SideMotors out;
+  for (int r = 0; r < sim2d::kRodsPerSide; ++r) {
+    for (const msg::AxisDrive* a : {&m.rods()[r].lateral(), &m.rods()[r].rotary()})
+      if (!a->hold() && !(std::isfinite(a->u()) && std::abs(a->u()) <= 1.0f)) {
+        *error = "motor_command power " + std::to_string(a->u()) + " is not in [-1, 1]";
+        return std::nullopt;
+      }
+    auto axis = [](const msg::AxisDrive& a) {
+      return a.hold() ? sim2d::AxisCommand::hold_position() : sim2d::AxisCommand::power(a.u());
+    };
+    out[r] = {axis(m.rods()[r].lateral()), axis(m.rods()[r].rotary())};
+  }
+  return out;
+}
+
 sim2d::TableState from_msg(const sim2d::TableModel& model, const msg::TableState& m) {
   sim2d::TableState s = sim2d::initial_state(model);
   s.time_s = m.time_s();
@@ -144,12 +193,12 @@ msg::RodCommand encode(int role, const control::RodCommand& c) {
 }
 
 msg::SimControl registration(const std::string& table_id, const std::string& agent_id,
-                             AgentRole role, int side, int period_ticks) {
+                             lockstep::Role role, int side, int period_ticks) {
   msg::SimControl r;
   r.table_id(table_id);
   r.agent_id(agent_id);
-  r.kind(0);
-  r.role(role);
+  r.kind(static_cast<uint8_t>(lockstep::Kind::Register));
+  r.role(static_cast<uint8_t>(role));
   r.side(static_cast<uint8_t>(side));
   r.period_ticks(static_cast<uint32_t>(period_ticks));
   return r;

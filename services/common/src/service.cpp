@@ -10,7 +10,7 @@ namespace foos::service {
 void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_option("--table-id", o.table_id, "table (match) this process serves")
       ->capture_default_str();
-  app.add_option("--table", o.table_file, "table config YAML (default: SPEC.md's table)");
+  app.add_option("--table", o.table_file, "table config YAML (default: docs/spec.md's table)");
   app.add_option("--seed", o.seed, "seed of the per-figure mechanical errors")
       ->capture_default_str();
   app.add_option("--dds-profile", o.dds_profile, "Fast DDS XML profile file (see deploy/dds/)");

@@ -1,5 +1,6 @@
 #include "foos/service/table_reset.h"
 
+#include "foos/lockstep/roster.h"
 #include "foos/sim2d/step.h"
 
 namespace foos::service {
@@ -7,9 +8,9 @@ namespace foos::service {
 msg::SimControl reset_message(const msg::SimControl& registration, const sim2d::TableState& s,
                               uint64_t tick) {
   msg::SimControl c = registration;
-  c.kind(2);
+  c.kind(static_cast<uint8_t>(lockstep::Kind::Ack));
   c.tick(tick);
-  c.action(3);
+  c.action(static_cast<uint8_t>(lockstep::Action::Reset));
   c.ball_in_play(s.ball.in_play);
   c.x_m(s.ball.x_m);
   c.y_m(s.ball.y_m);

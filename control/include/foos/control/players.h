@@ -1,6 +1,6 @@
 // Rule-based players, the common part: what a player sees (PlayerView), what it knows of the
 // table (PlayerGeometry), the interfaces of a one-rod policy and of a side's player, and the
-// side-frame conversions. Everything a player reads or writes is in its SIDE frame (SPEC.md):
+// side-frame conversions. Everything a player reads or writes is in its SIDE frame (docs/spec.md):
 // its own goal at -x, attacking toward +x, so one player plays either side.
 #pragma once
 
@@ -9,6 +9,7 @@
 #include <string>
 
 #include "foos/control/rod_command.h"
+#include "foos/control/side_controller.h"
 #include "foos/sim2d/frames.h"
 #include "foos/sim2d/table_state.h"
 
@@ -59,8 +60,9 @@ struct RodView {
   double angle_rad = 0;  // not wrapped; 0 hanging down, + swings the foot toward +x
 };
 
-// All a player may read, in its side frame. The ball will come from a tracker later, so a
-// player must not look at anything else of the table.
+// All a player may read, in its side frame. Over DDS the ball is the simulator's true ball or
+// the vision service's estimate (foos/ball), so a player must not look at anything else of the
+// table.
 struct PlayerView {
   double time_s = 0;
   BallEstimate ball;
@@ -70,11 +72,6 @@ struct PlayerView {
 
 // Ground truth: the ball as the simulator has it, the rods' encoders.
 PlayerView view_of(const sim2d::TableModel& model, const sim2d::TableState& state, int side);
-
-// A side-frame command to the table frame of the controller and the motors: lateral and
-// rotary values (power, discrete, targets) and every primitive's u change sign for the away
-// side; hold is hold. Its own inverse.
-RodCommand command_to_table_frame(int side, const RodCommand& side_command);
 
 // A target-mode command: lateral in [-1, 1] of the travel, angle in rad (side frame).
 RodCommand target_command(double lateral_fraction, double angle_rad);

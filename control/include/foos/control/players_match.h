@@ -1,7 +1,7 @@
 // Two players on one simulated table, in-process and without rendering: the players decide
-// every 20 ms of table time, one RodController per rod runs every physics step (1 kHz; or every
-// MatchSetup::control_steps), and the
-// match rules serve and count. For tests, evaluation (players_eval) and training.
+// every 20 ms of table time, the table loop runs their sides' controllers every physics step
+// (1 kHz; or every MatchSetup::control_steps) and the physics, and the match rules serve and
+// count. For tests, evaluation (players_eval) and training.
 #pragma once
 
 #include <array>
@@ -13,7 +13,7 @@
 
 #include "foos/control/controller_config.h"
 #include "foos/control/players.h"
-#include "foos/control/rod_controller.h"
+#include "foos/control/table_loop.h"
 #include "foos/sim2d/match.h"
 
 namespace foos::control {
@@ -71,12 +71,9 @@ class PlayerTable {
   sim2d::TableModel model_;
   sim2d::TableState state_;
   std::array<Player*, sim2d::kSides> players_;
-  std::vector<RodController> controllers_;
+  TableLoop loop_;
   std::optional<sim2d::Match> match_;
-  sim2d::MotorCommands motors_;
   std::vector<sim2d::Event> events_;
-  int decision_steps_;
-  int control_steps_;
   MatchStats stats_;
 };
 

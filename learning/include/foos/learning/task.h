@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "foos/control/rod_controller.h"
+#include "foos/control/table_loop.h"
 #include "foos/learning/observation.h"
 #include "foos/learning/shaping.h"
 #include "foos/sim2d/step.h"
@@ -63,16 +63,11 @@ class Task {
   virtual std::vector<double> metrics() const { return {}; }
 };
 
-// Shared by the tasks: the controller of one rod of `model` (its travel), and a controller
-// output as the motor command the simulator takes.
-control::ControllerConfig task_controller_config(const sim2d::TableModel& model, int rod);
-sim2d::AxisCommand to_motor_command(const control::AxisOutput& output);
-
-// What the tasks on one in-process table share: the table, the agent's side and action space,
-// the controlled rods (and any other rod the task drives) each with its controller, the
-// observation history of the controlled rods' layout, the movement penalty and the decision
-// count. A decision is start_decision, then physics steps (controllers -> motors -> the table's
-// step -> events()), then end_decision.
+// What the tasks on one in-process table share: the table and its loop (control::TableLoop,
+// every rod's controller at 1 kHz), the agent's side and action space, the controlled rods
+// (and any other rod the task drives), the observation history of the controlled rods'
+// layout, the movement penalty and the decision count. A decision is start_decision, then
+// physics steps (controllers -> motors -> the table's step -> events()), then end_decision.
 class RodTask : public Task {
  public:
   int observation_size() const override { return history_.layout().size(); }
@@ -106,7 +101,8 @@ class RodTask : public Task {
   // Drives table rod `rod` too (not one of the controlled ones); its index among the driven
   // rods, which are first the controlled ones in action order, then these.
   int drive(int rod);
-  control::RodController& controller(int k) { return driven_[k].controller; }
+  // Driven rod k's controller (table frame).
+  control::RodController& controller(int k) { return loop_.rod(driven_[k]); }
   void reset_controller(int k);  // a fresh controller for driven rod k
   // An episode starts from state_: fresh controllers, motors holding, no decisions yet, the
   // history restarted.
@@ -154,17 +150,13 @@ class RodTask : public Task {
   sim2d::TableState state_;
 
  private:
-  struct Driven {
-    int rod;
-    control::RodController controller;
-  };
   int side_;
   ActionSpace action_space_;
   DiscretePower discrete_power_;
   int max_steps_, decision_steps_;
   std::vector<control::Role> roles_;
-  std::vector<Driven> driven_;
-  sim2d::MotorCommands motors_;
+  std::vector<int> driven_;  // table rod indices
+  control::TableLoop loop_;
   std::vector<sim2d::Event> events_;
   PositionHistory history_;
   MovementPenalty movement_;

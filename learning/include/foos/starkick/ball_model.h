@@ -10,7 +10,7 @@
 namespace foos::starkick {
 
 struct BallSensorConfig {
-  double frame_period_s = 0.005;  // 200 fps camera (SPEC.md)
+  double frame_period_s = 0.005;  // 200 fps camera (docs/spec.md)
   double latency_s = 0.010;       // capture to estimate: exposure, transfer, detection
   double noise_sigma_m = 0.001;   // per coordinate, per detection
 };

@@ -1,6 +1,7 @@
 // The paper's Fig. 8 set-up in sim2d: a pass from the midfield toward the middle figure of
 // home.attack, the opponent's goalie blocking the direct shot, every other rod raised, and the
-// rod driven through control's RodController. The robot sees the ball through BallSensor only.
+// rod driven through the control library's table loop. The robot sees the ball through
+// BallSensor only.
 #pragma once
 
 #include <array>
@@ -9,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "foos/control/rod_controller.h"
+#include "foos/control/table_loop.h"
 #include "foos/sim2d/step.h"
 #include "foos/starkick/ball_model.h"
 
@@ -93,7 +94,7 @@ class TableRig {
   RigConfig config_;
   sim2d::TableModel model_;
   sim2d::TableState state_;
-  control::RodController controller_;
+  control::TableLoop loop_;
   BallSensor sensor_;
   std::mt19937_64 rng_;  // the drives' non-repeatability
   double next_tick_s_ = 0;

@@ -1,4 +1,4 @@
-// Side frames (SPEC.md): every agent sees and commands its own side as if attacking toward +x.
+// Side frames (docs/spec.md): every agent sees and commands its own side as if attacking toward +x.
 // The away side's frame is the table frame turned 180 degrees about z.
 #pragma once
 

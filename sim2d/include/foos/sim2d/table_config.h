@@ -1,5 +1,5 @@
 // The table as a user describes it: geometry, ball, motors, mechanical errors. Defaults are the
-// Tornado-class table of SPEC.md; a YAML file overrides any of them and is validated at load.
+// Tornado-class table of docs/spec.md; a YAML file overrides any of them and is validated at load.
 #pragma once
 
 #include <cstdint>
@@ -45,7 +45,7 @@ struct BallConfig {
   double figure_friction = 0.20;
 };
 
-// One figure's shape; the 2.5D model of SPEC.md uses these.
+// One figure's shape; the 2.5D model of docs/spec.md uses these.
 struct FigureGeometry {
   double axis_height_m = 0.078;     // rod axis above the field
   double foot_length_m = 0.074;     // axis to toe
@@ -130,7 +130,7 @@ struct TableConfig {
   ErrorRanges random_errors;
   std::vector<FigureError> figure_errors;
 
-  // The default table of SPEC.md: Tornado-class, 8 rods, 3-man goalie.
+  // The default table of docs/spec.md: Tornado-class, 8 rods, 3-man goalie.
   static TableConfig defaults();
 };
 

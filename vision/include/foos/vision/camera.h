@@ -1,5 +1,5 @@
 // A camera's geometry: a pinhole with OpenCV's lens distortion (k1, k2, p1, p2, k3) and a pose
-// in the table frame (SPEC.md: metres, origin at the field's centre, x toward the away goal,
+// in the table frame (docs/spec.md: metres, origin at the field's centre, x toward the away goal,
 // y along the rods, z up). Shared by the simulated camera (which projects the table into
 // pixels) and by calibration and tracking (which map pixels back to the table).
 #pragma once

@@ -11,7 +11,7 @@
 
 namespace foos::vision {
 
-// The field as the tracker sees it (SPEC.md table frame).
+// The field as the tracker sees it (docs/spec.md table frame).
 struct TrackerGeometry {
   double half_length_m = 0.600;
   double half_width_m = 0.340;

@@ -7,7 +7,6 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
-#include <vector>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -23,6 +22,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "foos/bus/qos.h"
 
@@ -30,7 +30,7 @@ namespace foos::bus {
 
 namespace dds = eprosima::fastdds::dds;
 
-// Topic names (SPEC.md).
+// Topic names (docs/spec.md).
 inline constexpr const char* kTableStateTopic = "foos/table_state";
 inline constexpr const char* kRodFeedbackTopic = "foos/rod_feedback";
 inline constexpr const char* kBallTopic = "foos/ball";

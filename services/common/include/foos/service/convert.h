@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "foos/control/rod_command.h"
+#include "foos/control/side_controller.h"
+#include "foos/lockstep/roster.h"
 #include "foos/service/service.h"
 #include "foos/sim2d/step.h"
 
@@ -20,6 +22,14 @@ msg::TableState to_msg(const std::string& table_id, uint64_t tick, const sim2d::
                        const std::vector<sim2d::Event>& events);
 msg::RodFeedback feedback_msg(const std::string& table_id, uint64_t tick,
                               const sim2d::TableState& state);
+// Topic -> the encoders' reading the controllers take.
+control::TableFeedback feedback_of(const msg::RodFeedback& m);
+// A side's motor commands (table frame, by role) -> topic, and back: nothing, with the reason
+// in *error, for a sample of another side or with a power that is not a finite number in
+// [-1, 1].
+msg::MotorCommand motor_msg(const std::string& table_id, int side, uint64_t tick,
+                            const control::SideMotors& motors);
+std::optional<control::SideMotors> decode_motors(const msg::MotorCommand& m, std::string* error);
 // Topic -> a simulator state good for viewing, rendering and players (ball, rods, score,
 // time); the latency queue and bookkeeping of the real state are not on the topic.
 sim2d::TableState from_msg(const sim2d::TableModel& model, const msg::TableState& m);
@@ -35,19 +45,10 @@ struct DecodedRodCommand {
 DecodedRodCommand decode(const msg::RodCommand& m);
 msg::RodCommand encode(int role, const control::RodCommand& c);
 
-// Who an agent is to the simulator (SimControl.role): the simulator waits for controls and
-// referees and sensors (the vision service) in lockstep, a control for its side's players,
-// nobody for observers.
-enum AgentRole : uint8_t {
-  kControlAgent = 0,
-  kPlayerAgent = 1,
-  kRefereeAgent = 2,
-  kObserverAgent = 3,
-  kSensorAgent = 4
-};
-// A registration (kind 0) of `agent_id`; side 255 = none; it answers every period_ticks-th tick.
+// A registration (Kind::Register) of `agent_id` in `role` (lockstep/roster.h says whom the
+// simulator and the controls wait for); side 255 = none; it answers every period_ticks-th tick.
 msg::SimControl registration(const std::string& table_id, const std::string& agent_id,
-                             AgentRole role, int side, int period_ticks);
+                             lockstep::Role role, int side, int period_ticks);
 msg::Diagnostics diagnostics(const std::string& table_id, const std::string& process, double time_s,
                              const DropCounter& drops, double rate_hz, uint64_t watchdog_trips = 0);
 

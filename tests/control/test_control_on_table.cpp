@@ -1,10 +1,11 @@
-// The control library driving the simulated motors: PID step responses, limits and the
-// watchdog measured on the table itself (latency, lag and acceleration limits included).
+// The control library driving the simulated motors through the table loop: PID step
+// responses, limits and the watchdog measured on the table itself (latency, lag and
+// acceleration limits included).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "foos/control/rod_controller.h"
+#include "foos/control/table_loop.h"
 #include "table_fixture.h"
 
 namespace foos::sim2d {
@@ -15,23 +16,10 @@ using testing::Table;
 class Controlled : public Table {
  protected:
   static constexpr int kRod = 3;  // home.attack, travel 0.118 m
-  control::RodController controller{config()};
-  control::ControllerConfig config() const {
-    control::ControllerConfig c;
-    c.limits.travel_m = model.rods[kRod].travel_m;
-    return c;
-  }
-  // One control tick per physics step, as foos-control runs at 1 kHz.
-  void tick() {
-    const RodState& r = state.rods[kRod];
-    const control::RodOutput out =
-        controller.update({state.time_s, r.lateral.position, r.rotary.position});
-    auto axis = [](const control::AxisOutput& a) {
-      return a.hold ? AxisCommand::hold_position() : AxisCommand::power(a.u);
-    };
-    commands[kRod] = {axis(out.lateral), axis(out.rotary)};
-    step(model, state, commands, &events);
-  }
+  control::TableLoop loop{model};
+  control::RodController& controller = loop.rod(kRod);
+  // One control tick per physics step: the in-process loop's 1 kHz.
+  void tick() { loop.step(model, state, &events); }
   void command(const control::RodCommand& c) {
     ASSERT_TRUE(controller.set_command(c, state.time_s).ok);
   }

@@ -1,6 +1,7 @@
 // Scenario files: one situation on the table (a table, a ball, rod placements and timed rod
 // commands played through the control library) run for a fixed time, with CSV, video and PNG
 // outputs. Read by `foos scenario` and by tests; sim2d/README.md describes the file format.
+// It lives in control/, above the simulator and the controllers it runs through TableLoop.
 #pragma once
 
 #include <array>
@@ -16,7 +17,7 @@
 #include "foos/sim2d/render.h"
 #include "foos/sim2d/step.h"
 
-namespace foos::sim2d {
+namespace foos::control {
 
 // The longest run a scenario may ask for: a scenario is a situation, not a match.
 inline constexpr double kMaxScenarioDuration_s = 600.0;
@@ -37,10 +38,10 @@ struct BallStart {
 // every step, as an agent would, so the controller's watchdog never cuts it short. A
 // primitives command is sent once, since re-sending would restart it; it ends at its end_s.
 struct ScenarioCommand {
-  double t_s = 0;               // simulated time, s
-  int rod = -1;                 // rod index (rod_index)
-  control::RodCommand command;  // table frame, as control/rod_command.h defines it
-  std::string key;              // where it came from ("commands[2]"), for messages
+  double t_s = 0;      // simulated time, s
+  int rod = -1;        // rod index (rod_index)
+  RodCommand command;  // table frame, as control/rod_command.h defines it
+  std::string key;     // where it came from ("commands[2]"), for messages
 };
 
 struct VideoSettings {
@@ -49,17 +50,17 @@ struct VideoSettings {
 };
 
 struct Scenario {
-  std::string file;         // the scenario file, "" when built in code
-  std::string description;  // one line from the file, for people
-  TableModel model{};       // table and seed, built at load
+  std::string file;           // the scenario file, "" when built in code
+  std::string description;    // one line from the file, for people
+  sim2d::TableModel model{};  // table and seed, built at load
   // One controller per rod with these settings; run_scenario sets limits.travel_m per rod from
   // the model's rod travel.
-  control::ControllerConfig control;
-  std::optional<BallStart> ball;          // absent: no ball in play
-  std::array<RodPlacement, kRods> rods;   // every rod, listed or not
-  std::vector<ScenarioCommand> commands;  // by t_s; equal times keep the file's order
-  double duration_s = 0;                  // s, in (0, kMaxScenarioDuration_s]
-  std::vector<EventType> stop_on;         // the run ends after the step with the first of these
+  ControllerConfig control;
+  std::optional<BallStart> ball;                // absent: no ball in play
+  std::array<RodPlacement, sim2d::kRods> rods;  // every rod, listed or not
+  std::vector<ScenarioCommand> commands;        // by t_s; equal times keep the file's order
+  double duration_s = 0;                        // s, in (0, kMaxScenarioDuration_s]
+  std::vector<sim2d::EventType> stop_on;  // the run ends after the step with the first of these
   VideoSettings video;
 };
 
@@ -77,18 +78,19 @@ struct ScenarioOutputs {
   std::string video_path;                // MP4 (VideoRecorder); "" = none
   std::string png_path;                  // the final state; "" = none
   std::optional<double> video_slowdown;  // overrides the scenario's video.slowdown
-  RenderOptions render;
+  sim2d::RenderOptions render;
   // Sees the state after every step and that step's events (tests, live printing).
-  std::function<void(const TableState& state, const std::vector<Event>& step_events)> on_step;
+  std::function<void(const sim2d::TableState& state, const std::vector<sim2d::Event>& step_events)>
+      on_step;
 };
 
 struct ScenarioResult {
-  TableModel model;  // what ran (VideoRecorder and write_png drew with it)
-  TableState final_state;
-  std::vector<Event> events;        // every event of the run, in order
-  uint64_t steps = 0;               // physics steps run
-  std::optional<Event> stop_event;  // the stop_on event that ended the run early, if any
-  int video_frames = 0;             // frames written to video_path
+  sim2d::TableModel model;  // what ran (VideoRecorder and write_png drew with it)
+  sim2d::TableState final_state;
+  std::vector<sim2d::Event> events;        // every event of the run, in order
+  uint64_t steps = 0;                      // physics steps run
+  std::optional<sim2d::Event> stop_event;  // the stop_on event that ended the run early, if any
+  int video_frames = 0;                    // frames written to video_path
 };
 
 // Runs a scenario. Throws std::invalid_argument for a scenario built in code that a file would
@@ -102,4 +104,4 @@ std::string csv_header();
 // One line on how the run ended: time, steps, score and where the ball is.
 std::string summary(const ScenarioResult& result);
 
-}  // namespace foos::sim2d
+}  // namespace foos::control

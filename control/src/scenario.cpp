@@ -1,4 +1,4 @@
-#include "foos/sim2d/scenario.h"
+#include "foos/control/scenario.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,11 @@
 #include <memory>
 #include <stdexcept>
 
-#include "foos/control/rod_controller.h"
+#include "foos/control/table_loop.h"
 
-namespace foos::sim2d {
+namespace foos::control {
+
+using namespace foos::sim2d;
 
 using config::all_of;
 using config::format_number;
@@ -233,10 +235,6 @@ void append(std::string& row, double v) {
   row += buf;
 }
 
-AxisCommand motor_command(const control::AxisOutput& out) {
-  return out.hold ? AxisCommand::hold_position() : AxisCommand::power(out.u);
-}
-
 }  // namespace
 
 Scenario parse_scenario(const Node& root_node) {
@@ -250,13 +248,10 @@ Scenario parse_scenario(const Node& root_node) {
 
   s.control = control::load_controller_config(root.child("control"));
   for (int rod = 0; rod < kRods; ++rod) {
-    control::ControllerConfig c = s.control;
-    c.limits.travel_m = s.model.rods[rod].travel_m;
     try {
-      control::validate_controller_config(c);
+      rod_controller_config(s.model, rod, s.control);
     } catch (const std::invalid_argument& e) {
-      root.fail("control", std::string(e.what()) + " (rod " + rod_id(rod) + ", travel_m " +
-                               format_number(c.limits.travel_m) + ")");
+      root.fail("control", e.what());
     }
   }
 
@@ -312,13 +307,7 @@ ScenarioResult run_scenario(const Scenario& sc, const ScenarioOutputs& out) {
   if (auto problem = video_problem(video, m.step_s))
     throw std::invalid_argument("video: " + *problem);
 
-  std::vector<control::RodController> controllers;
-  controllers.reserve(kRods);
-  for (int rod = 0; rod < kRods; ++rod) {
-    control::ControllerConfig c = sc.control;
-    c.limits.travel_m = m.rods[rod].travel_m;
-    controllers.emplace_back(c);
-  }
+  TableLoop loop(m, sc.control);
 
   TableState& s = r.final_state;
   s = initial_state(m);
@@ -341,14 +330,13 @@ ScenarioResult run_scenario(const Scenario& sc, const ScenarioOutputs& out) {
   }
 
   auto send = [&](const ScenarioCommand& c, double now_s) {
-    const control::CommandResult res = controllers[c.rod].set_command(c.command, now_s);
+    const control::CommandResult res = loop.rod(c.rod).set_command(c.command, now_s);
     if (!res.ok) throw std::invalid_argument(c.key + "." + res.reason);
   };
 
   const auto steps = static_cast<uint64_t>(std::llround(sc.duration_s / m.step_s));
   std::array<const ScenarioCommand*, kRods> in_force{};
   size_t next_command = 0;
-  MotorCommands motors = hold_all();
   std::vector<Event> step_events;
   std::string row;
   for (uint64_t k = 0; k < steps && !r.stop_event; ++k) {
@@ -361,17 +349,12 @@ ScenarioResult run_scenario(const Scenario& sc, const ScenarioOutputs& out) {
       in_force[c.rod] = &c;
       sent[c.rod] = true;
     }
-    for (int rod = 0; rod < kRods; ++rod) {
+    for (int rod = 0; rod < kRods; ++rod)
       if (in_force[rod] && !sent[rod] && in_force[rod]->command.mode != control::Mode::Primitives)
         send(*in_force[rod], now_s);
-      const RodState& rs = s.rods[rod];
-      const control::RodOutput o =
-          controllers[rod].update({now_s, rs.lateral.position, rs.rotary.position});
-      motors[rod] = {motor_command(o.lateral), motor_command(o.rotary)};
-    }
 
     step_events.clear();
-    step(m, s, motors, &step_events);
+    loop.step(m, s, &step_events);
     ++r.steps;
     r.events.insert(r.events.end(), step_events.begin(), step_events.end());
 
@@ -441,4 +424,4 @@ std::string summary(const ScenarioResult& r) {
   return line;
 }
 
-}  // namespace foos::sim2d
+}  // namespace foos::control
