@@ -1,6 +1,7 @@
 add_subdirectory(sim2d)
 add_subdirectory(control)
 add_subdirectory(lockstep)
+add_subdirectory(sim)
 add_subdirectory(bench)
 add_subdirectory(scenario)
 add_subdirectory(services)

@@ -1,4 +1,4 @@
-# home.attack raised horizontal (above the roll-under angle, ~54.5 deg) with its middle figure
+# home.attack raised horizontal (above the roll-under angle, ~60.9 deg) with its middle figure
 # right over the ball's path: the ball rolls under it without a touch. away.defense hangs down,
 # but its two figures (y = +-0.12 m) leave the ball's lane free.
 description: "roll under: a 1 m/s ball passes under a raised home.attack without a touch"

@@ -48,8 +48,11 @@ TableModel build_model(const TableConfig& config, uint64_t seed) {
   m.foot_half_thickness_m = config.figure.foot_thickness_m / 2;
   m.contact_depth_m = m.axis_height_m - m.ball_radius_m;
   m.block_angle_rad = std::acos(std::min(1.0, m.contact_depth_m / m.foot_length_m));
-  m.roll_under_angle_rad =
-      std::acos(std::clamp((m.axis_height_m - 2 * m.ball_radius_m) / m.foot_length_m, -1.0, 1.0));
+  // The toe clears the ball once its tip, half the foot's thickness included, is above the
+  // ball's top: the contact distance of the foot's geometry (foot_geometry.h).
+  m.roll_under_angle_rad = std::acos(std::clamp(
+      (m.axis_height_m - 2 * m.ball_radius_m - m.foot_half_thickness_m) / m.foot_length_m, -1.0,
+      1.0));
   m.block_reach_x_m = m.contact_depth_m * std::tan(m.block_angle_rad) +
                       m.foot_half_thickness_m / std::cos(m.block_angle_rad) + m.ball_radius_m;
   // The farthest ball centre any tilt of the foot still touches: scan the tilt.

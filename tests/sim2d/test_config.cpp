@@ -33,10 +33,11 @@ TEST(TableConfig, DefaultsAreSpecTable) {
   EXPECT_DOUBLE_EQ(m.rods[rod_index("home.goalie")].x_m, -0.525);
   EXPECT_DOUBLE_EQ(m.rods[rod_index("away.attack")].x_m, -0.225);
   EXPECT_DOUBLE_EQ(m.rods[rod_index("home.midfield")].travel_m, 0.060);
-  // docs/spec.md: the foot cuts the ball's centre plane while |theta| <~ 35 deg, the toe reaches
-  // the ball's upper half up to ~54.5 deg (0.1 deg).
+  // docs/spec.md: the foot cuts the ball's centre plane while |theta| <~ 35 deg; the 14 mm
+  // thick toe reaches the ball's upper half up to ~60.9 deg (0.1 deg; measured in
+  // Pin.TheBallRollsUnderAboveTheThickFootsRollUnderAngle).
   EXPECT_NEAR(m.block_angle_rad * 180 / M_PI, 35.15, 0.1);
-  EXPECT_NEAR(m.roll_under_angle_rad * 180 / M_PI, 54.47, 0.1);
+  EXPECT_NEAR(m.roll_under_angle_rad * 180 / M_PI, 60.89, 0.1);
   EXPECT_EQ(m.rods[0].lateral.latency_steps, 10);
 }
 

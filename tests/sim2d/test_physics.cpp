@@ -209,6 +209,27 @@ TEST_F(Pin, TiltedFigureHoldsTheBallStill) {
   EXPECT_LT(x - 0.225, 0.061);
 }
 
+// The thick foot: a slow ball under a tilted figure is pinned while the toe's tip, 7 mm half
+// thickness included, reaches below the ball's top: |theta| <= acos((h - 2r - t/2) / L) =
+// 60.89 deg on the default table, not the thin foot's acos((h - 2r) / L) = 54.47 deg. The
+// model's roll_under_angle_rad is that angle; the physics agrees to 0.1 deg.
+TEST_F(Pin, TheBallRollsUnderAboveTheThickFootsRollUnderAngle) {
+  const double h = model.axis_height_m, r = model.ball_radius_m, L = model.foot_length_m;
+  const double t = 2 * model.foot_half_thickness_m;
+  EXPECT_NEAR(model.roll_under_angle_rad, std::acos((h - 2 * r - t / 2) / L), 1e-12);
+  EXPECT_NEAR(model.roll_under_angle_rad * 180 / M_PI, 60.89, 0.01);
+  for (const double d_deg : {-0.1, 0.1}) {
+    state = initial_state(model);
+    events.clear();
+    raise_all_rods();
+    place_rod(model, state, kHomeAttack, 0.0, model.roll_under_angle_rad + d_deg * M_PI / 180);
+    place_ball(state, 0.10, 0.0, 0.5, 0.0);
+    run(0.5);
+    EXPECT_EQ(count(EventType::Pinned), d_deg < 0 ? 1 : 0) << d_deg << " deg";
+    EXPECT_EQ(count(EventType::Touch), d_deg < 0 ? 1 : 0) << d_deg << " deg";
+  }
+}
+
 TEST_F(Pin, PinnedBallIsDraggedWithTheRod) {
   pin_a_rolling_ball();
   ASSERT_GE(state.ball.pinned_by, 0);
@@ -270,7 +291,8 @@ TEST_F(Pin, PressingDownStallsTheRotationThenSqueezesTheBallOut) {
   // ball squirts out from under the foot, back toward the rod, at squeeze_speed_mps (0.5 m/s).
   run(0.2);
   ASSERT_EQ(count(EventType::Released), 1);
-  const Event released = *std::find_if(events.begin(), events.end(), [](const Event& e) { return e.type == EventType::Released; });
+  const Event released = *std::find_if(
+      events.begin(), events.end(), [](const Event& e) { return e.type == EventType::Released; });
   EXPECT_EQ(released.value, 2) << "squeezed out";
   EXPECT_NEAR(released.time_s, 0.5 + 0.010 + 0.25, 0.01);
   // Leaving, it is not caught again by the foot that pressed it out.
@@ -329,8 +351,7 @@ TEST_F(Pin, AFootTurningAlongWithAFastBallTakesItOnlyWithinANarrowTiming) {
     commands = hold_all();
     run(0.35 / speed + 0.3, [&] {
       const bool turn = state.ball.pinned_by < 0 && state.ball.x_m > rod_x - d;
-      commands[kHomeAttack].rotary =
-          turn ? AxisCommand::power(1.0) : AxisCommand::hold_position();
+      commands[kHomeAttack].rotary = turn ? AxisCommand::power(1.0) : AxisCommand::hold_position();
     });
     return state.ball.pinned_by >= 0;
   };
@@ -479,7 +500,8 @@ TEST_F(Table, BumperReflectsTheRodAtTheTravelLimit) {
   double max_pos = 0, rebound = 0;
   run(0.2, [&] {
     max_pos = std::max(max_pos, state.rods[kHomeAttack].lateral.position);
-    if (rebound == 0 && count(EventType::Bumper) == 1) rebound = state.rods[kHomeAttack].lateral.velocity;
+    if (rebound == 0 && count(EventType::Bumper) == 1)
+      rebound = state.rods[kHomeAttack].lateral.velocity;
   });
   EXPECT_LE(max_pos, model.rods[kHomeAttack].travel_m);
   ASSERT_GE(count(EventType::Bumper), 1);

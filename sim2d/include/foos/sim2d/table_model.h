@@ -50,7 +50,8 @@ struct TableModel {
   double contact_depth_m;
   // |theta| below which the foot cuts the ball's centre plane (block, kick).
   double block_angle_rad;
-  // |theta| above which the toe clears the ball (the ball rolls under).
+  // |theta| above which the toe clears the ball (the ball rolls under): acos((h - 2r - t/2) /
+  // L) with the foot's thickness t, 60.9 deg on the default table.
   double roll_under_angle_rad;
   // How far along x from its axis a figure can touch a ball at all, and while blocking.
   double reach_x_m, block_reach_x_m;

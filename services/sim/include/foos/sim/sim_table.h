@@ -1,0 +1,124 @@
+// What foos-sim decides, without the bus: the simulated table of a DDS cluster. It takes the
+// sides' motor commands (with the drives' watchdog) and sim_control's messages (registrations,
+// acks with their actions: place or remove the ball, reset; pause and resume), keeps the
+// lockstep roster of the agents it waits for, steps the physics a tick at a time and renders
+// the simulated camera's frames, releasing each once its latency has passed. foos-sim binds
+// it to foos/motor_command, foos/sim_control, foos/table_state, foos/rod_feedback and
+// foos/camera_frame (docs/spec.md, "Lockstep"); tests drive it directly.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "foos/control/side_controller.h"
+#include "foos/lockstep/roster.h"
+#include "foos/sim2d/motor_inputs.h"
+#include "foos/vision/sim_camera.h"
+
+namespace foos::sim {
+
+// foos/sim_control's content; the bytes stay bytes so that the table checks them.
+struct ControlMessage {
+  std::string agent_id;
+  uint8_t kind = 0;
+  uint8_t role = 0;
+  uint8_t side = lockstep::kNoSide;
+  uint32_t period_ticks = 1;
+  uint64_t tick = 0;
+  uint8_t action = 0;
+  double x_m = 0, y_m = 0, vx_mps = 0, vy_mps = 0;
+  bool ball_in_play = false;
+  std::array<double, sim2d::kRods> rod_lateral_m{}, rod_angle_rad{};
+};
+
+// One frame of the simulated camera: rendered when its exposure ended, published once its
+// latency has passed.
+struct CapturedFrame {
+  cv::Mat image;
+  uint64_t frame_index = 0;
+  double capture_time_s = 0;
+  double exposure_s = 0;
+};
+
+struct SimTableConfig {
+  int tick_steps = 10;             // physics steps per lockstep tick
+  double motor_watchdog_s = 0.05;  // a side's rods hold after this long without motor commands
+  std::optional<vision::SimCameraConfig> camera;  // the frames of this camera, if any
+  bool serve_at_start = false;  // a ball in play at the start (else the referee serves)
+};
+
+class SimTable {
+ public:
+  // Throws std::invalid_argument for tick_steps below 1.
+  SimTable(const sim2d::TableModel& model, const SimTableConfig& config);
+
+  // Input that is not obeyed goes here with its reason; notable events (a new agent, a
+  // reset) as log lines. Both may be left empty.
+  std::function<void(const std::string& reason)> on_drop;
+  std::function<void(const std::string& line)> on_log;
+
+  // A side's motor commands (table frame, by role) answering `tick`: the side's control
+  // answered it.
+  void on_motor(int side, const control::SideMotors& motors, uint64_t tick);
+  // A sim_control message (of this table). Any message but Unregister registers its agent;
+  // an ack counts once and carries its action, refused when the ball would be placed outside
+  // the field, not finite or faster than 20 m/s.
+  void on_control(const ControlMessage& message);
+
+  // The tick being published, answered and stepped (0 at the start).
+  uint64_t tick() const { return tick_; }
+  // Starts the current tick: the events since the last one and the camera frames whose latency
+  // has passed (tick_has_frames() says whether there are any, which a sensor must answer).
+  struct TickStart {
+    std::vector<sim2d::Event> events;
+    std::vector<CapturedFrame> frames;
+  };
+  TickStart begin_tick();
+  bool tick_has_frames() const { return frames_this_tick_; }
+  // Whether every agent that owes the current tick has answered it.
+  bool answered() const { return roster_.answered(tick_, frames_this_tick_); }
+  // Gives up on the agents that owe the current tick (a lockstep timeout): their ids.
+  std::vector<std::string> give_up() { return roster_.give_up(tick_, frames_this_tick_); }
+  // Ends the current tick: the drives' watchdog, then tick_steps physics steps (none while
+  // paused), capturing frames as they fall due; the next tick becomes current.
+  void end_tick();
+
+  const sim2d::TableModel& model() const { return model_; }
+  const sim2d::TableState& state() const { return state_; }
+  const lockstep::Roster& roster() const { return roster_; }
+  const sim2d::MotorInputs& motors() const { return motors_; }
+  bool paused() const { return paused_; }
+  const vision::SimCamera* camera() const { return camera_ ? &*camera_ : nullptr; }
+
+ private:
+  void drop(const std::string& reason) const;
+  void log(const std::string& line) const;
+  void reset_to(const ControlMessage& c);
+  void capture();
+
+  sim2d::TableModel model_;
+  SimTableConfig config_;
+  sim2d::TableState state_;
+  sim2d::MotorInputs motors_;
+  std::vector<sim2d::Event> events_;
+  // The simulator waits for the controls (their motor command is the answer), the referee (its
+  // ack) and the sensors (the vision service acks each tick with frames once it has published
+  // what it saw); players answer their control, observers no one.
+  lockstep::Roster roster_{
+      {lockstep::Role::Control, lockstep::Role::Referee, lockstep::Role::Sensor}};
+  uint64_t tick_ = 0;
+  bool paused_ = false;
+  std::optional<vision::SimCamera> camera_;
+  std::deque<CapturedFrame> frames_;  // rendered, latency not yet passed
+  double next_frame_s_ = 0;
+  uint64_t frame_index_ = 0;
+  bool frames_this_tick_ = false;
+};
+
+}  // namespace foos::sim

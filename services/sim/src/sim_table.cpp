@@ -1,0 +1,156 @@
+#include "foos/sim/sim_table.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace foos::sim {
+
+using lockstep::Action;
+using lockstep::Kind;
+using lockstep::Role;
+
+namespace {
+
+// A ball placed faster than this is refused (a sample no referee or experiment sends).
+constexpr double kMaxPlacedSpeed_mps = 20.0;
+
+const SimTableConfig& checked(const SimTableConfig& c) {
+  if (c.tick_steps < 1)
+    throw std::invalid_argument("SimTableConfig.tick_steps: must be >= 1, got " +
+                                std::to_string(c.tick_steps));
+  return c;
+}
+
+}  // namespace
+
+SimTable::SimTable(const sim2d::TableModel& model, const SimTableConfig& config)
+    : model_(model),
+      config_(checked(config)),
+      state_(sim2d::initial_state(model_)),
+      motors_(config.motor_watchdog_s) {
+  if (config_.camera) {
+    camera_.emplace(*config_.camera, model_);
+    next_frame_s_ = 1.0 / camera_->config().fps;
+  }
+  if (config_.serve_at_start) sim2d::place_ball(state_, 0.0, 0.0, 0.3, 1.0);
+}
+
+void SimTable::drop(const std::string& reason) const {
+  if (on_drop) on_drop(reason);
+}
+
+void SimTable::log(const std::string& line) const {
+  if (on_log) on_log(line);
+}
+
+void SimTable::on_motor(int side, const control::SideMotors& motors, uint64_t tick) {
+  motors_.set_side(side, motors, state_.time_s);
+  roster_.answer_all(Role::Control, side, tick);
+}
+
+void SimTable::on_control(const ControlMessage& c) {
+  const std::optional<Kind> kind = lockstep::kind_of(c.kind);
+  if (!kind) return drop("sim_control kind " + std::to_string(c.kind) + " (0..4)");
+  if (*kind == Kind::Unregister) {
+    roster_.remove(c.agent_id);
+    return;
+  }
+  const std::optional<Role> role = lockstep::role_of(c.role);
+  if (!role) return drop("sim_control role " + std::to_string(c.role));
+  // Any message of an agent registers it (the topic keeps only each agent's last message).
+  if (roster_.add(c.agent_id, *role, c.side, c.period_ticks))
+    log("agent " + c.agent_id + " registered");
+  if (*kind == Kind::Pause) paused_ = true;
+  if (*kind == Kind::Resume) paused_ = false;
+  if (*kind != Kind::Ack) return;
+  switch (roster_.ack(c.agent_id, c.tick, tick_)) {
+    case lockstep::AckResult::Future:  // an ack of a tick this simulator did not publish
+      return drop("sim_control ack of tick " + std::to_string(c.tick) + " > current " +
+                  std::to_string(tick_));
+    case lockstep::AckResult::Repeated:
+    case lockstep::AckResult::Unknown:
+      return;
+    case lockstep::AckResult::Counted:
+      break;
+  }
+  const std::optional<Action> action = lockstep::action_of(c.action);
+  if (!action) return drop("sim_control action " + std::to_string(c.action) + " is unknown (0..3)");
+  const bool places_ball =
+      *action == Action::PlaceBall || (*action == Action::Reset && c.ball_in_play);
+  const double r = model_.ball_radius_m;
+  if (places_ball &&
+      (!(std::isfinite(c.x_m) && std::isfinite(c.y_m) && std::isfinite(c.vx_mps) &&
+         std::isfinite(c.vy_mps)) ||
+       std::abs(c.x_m) > model_.half_length_m - r || std::abs(c.y_m) > model_.half_width_m - r ||
+       std::hypot(c.vx_mps, c.vy_mps) > kMaxPlacedSpeed_mps))
+    return drop("ball placed outside the field, not finite, or faster than 20 m/s");
+  switch (*action) {
+    case Action::None:
+      break;
+    case Action::PlaceBall:
+      sim2d::place_ball(state_, c.x_m, c.y_m, c.vx_mps, c.vy_mps);
+      break;
+    case Action::RemoveBall:
+      state_.ball.in_play = false;
+      break;
+    case Action::Reset:
+      reset_to(c);
+      break;
+  }
+}
+
+// An experiment's reset: a fresh table (score 0, rods at rest and holding) in the given state.
+// Table time and ticks go on, so agents and the recording keep one clock.
+void SimTable::reset_to(const ControlMessage& c) {
+  for (int r = 0; r < sim2d::kRods; ++r)
+    if (!std::isfinite(c.rod_lateral_m[r]) || !std::isfinite(c.rod_angle_rad[r]))
+      return drop("reset with a non-finite position for " + sim2d::rod_id(r));
+  const double t = state_.time_s;
+  const uint64_t steps = state_.step_count;
+  state_ = sim2d::initial_state(model_);
+  state_.time_s = t;
+  state_.step_count = steps;
+  for (int r = 0; r < sim2d::kRods; ++r)
+    sim2d::place_rod(model_, state_, r, c.rod_lateral_m[r], c.rod_angle_rad[r]);
+  if (c.ball_in_play) sim2d::place_ball(state_, c.x_m, c.y_m, c.vx_mps, c.vy_mps);
+  motors_.hold_all();
+  // In the next table state, so that the agent knows its reset is in (its sim_control and the
+  // table state are different topics, and its writer may not have matched us yet).
+  events_.push_back({sim2d::EventType::Reset, t, -1, -1, -1, static_cast<double>(c.tick)});
+  log("reset by " + c.agent_id);
+}
+
+SimTable::TickStart SimTable::begin_tick() {
+  TickStart t;
+  t.events.swap(events_);
+  // The frames whose latency has passed: captured at least latency_s before now.
+  while (!frames_.empty() &&
+         frames_.front().capture_time_s + camera_->config().latency_s <= state_.time_s + 1e-9) {
+    t.frames.push_back(std::move(frames_.front()));
+    frames_.pop_front();
+  }
+  frames_this_tick_ = !t.frames.empty();
+  return t;
+}
+
+void SimTable::end_tick() {
+  if (!paused_) {
+    // A motor driver's own watchdog: a side whose control went silent holds its rods.
+    motors_.expire(state_.time_s);
+    for (int i = 0; i < config_.tick_steps; ++i) {
+      sim2d::step(model_, state_, motors_.commands(), &events_);
+      if (camera_ && state_.time_s >= next_frame_s_ - 1e-9) capture();
+    }
+  }
+  ++tick_;
+}
+
+// A frame whose exposure ends now.
+void SimTable::capture() {
+  cv::Mat image;  // a buffer of its own: it waits in frames_ while the next ones render
+  camera_->render(state_, image);
+  frames_.push_back({image, frame_index_++, state_.time_s, camera_->config().exposure_s});
+  next_frame_s_ += 1.0 / camera_->config().fps;
+}
+
+}  // namespace foos::sim

@@ -1,0 +1,5 @@
+# foos-sim's table logic as a plain class: no process, no DDS.
+add_executable(test_sim_table test_sim_table.cpp)
+target_link_libraries(test_sim_table PRIVATE foos_sim_table GTest::gtest_main)
+target_compile_definitions(test_sim_table PRIVATE FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_sim_table)
