@@ -27,6 +27,7 @@ add_library(foos_players STATIC
   src/players_paper.cpp
   src/players_classic.cpp
   src/players_match.cpp
+  src/player_registry.cpp
 )
 target_include_directories(foos_players PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(foos_players PUBLIC foos_control foos_sim2d)

@@ -17,6 +17,7 @@ add_library(foos_learning STATIC
   src/ppo.cpp
   src/curriculum.cpp
   src/policy_runner.cpp
+  src/policy_player.cpp
   ${FOOS_LEARNING_PROTO_SRCS}
 )
 target_include_directories(foos_learning PUBLIC include ${CMAKE_CURRENT_BINARY_DIR})

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "foos/control/players.h"
+#include "foos/learning/policy_player.h"
 #include "foos/sim2d/frames.h"
 
 namespace foos::learning {
@@ -12,6 +13,7 @@ namespace foos::learning {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+const std::string kOscillating = "oscillating";  // lesson 3's opponent
 using State = ForwardPassTask::State;
 using Signal = ForwardPassTask::Signal;
 
@@ -137,13 +139,19 @@ ForwardPassTask::ForwardPassTask(const sim2d::TableModel& model, const Config& c
     throw std::invalid_argument(
         "ForwardPassTask: catch_hold_s and dead_time_s must be > 0, dead_speed_mps >= 0");
   if (config.opponent == "all")
-    lesson4_ = {control::PaperPolicy::Oscillating, control::PaperPolicy::Tracking,
-                control::PaperPolicy::BiasedRandom, control::PaperPolicy::Deceptive};
+    lesson4_ = {"oscillating", "tracking", "biased_random", "deceptive"};
   else
-    lesson4_ = {control::parse_paper_policy(config.opponent)};  // throws for an unknown name
+    lesson4_ = {config.opponent};
+  for (const std::string& spec : lesson4_) opponent_policy(spec);  // throws for a bad spec
   set_discrete_power(config.discrete_power);
   set_lesson(config.lesson);
   active_lesson_ = lesson_;
+}
+
+std::unique_ptr<control::RodPolicy> ForwardPassTask::opponent_policy(
+    const std::string& spec) const {
+  return learning::player_registry().make_rod_policy(
+      spec, {&model_, 1 - config_.side, sim2d::Role::Midfield});
 }
 
 void ForwardPassTask::set_lesson(int lesson) {
@@ -172,9 +180,10 @@ std::vector<std::string> ForwardPassTask::metric_names() const {
 }
 
 std::vector<double> ForwardPassTask::metrics() const {
-  double opponent = -1;  // none or fixed; else control::PaperPolicy's order
+  double opponent = -1;  // none or fixed; a paper policy's index in PaperPolicy's order; else 4
   for (int p = 0; p < 4; ++p)
     if (opponent_name_ == control::to_string(static_cast<control::PaperPolicy>(p))) opponent = p;
+  if (opponent < 0 && opponent_name_ != "none" && opponent_name_ != "fixed") opponent = 4;
   const double n = std::max(physics_steps_, 1);
   return {double(fsm_ == State::Caught),
           double(fsm_ == State::Blocked),
@@ -252,13 +261,13 @@ void ForwardPassTask::reset(uint64_t seed) {
       break;
     }
     default: {
-      const control::PaperPolicy p =
+      const std::string& spec =
           active_lesson_ == 3
-              ? control::PaperPolicy::Oscillating
+              ? kOscillating
               : lesson4_[std::uniform_int_distribution<size_t>(0, lesson4_.size() - 1)(rng_)];
-      policy_ = control::make_paper_policy(p, opponent_geometry_, sim2d::Role::Midfield);
+      policy_ = opponent_policy(spec);
       policy_->reset(rng_());
-      opponent_name_ = control::to_string(p);
+      opponent_name_ = control::PlayerRegistry::name_of(spec);
       place_opponent(policy_->start_lateral(), 0.0);
     }
   }

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <utility>
 
+#include "foos/learning/policy_player.h"
+
 namespace foos::learning {
 
 using config::ConfigError;
@@ -35,10 +37,14 @@ const std::vector<std::string>& task_names() {
   return names;
 }
 
-const std::vector<std::string>& opponent_names() {
-  static const std::vector<std::string> names = {"oscillating", "tracking", "biased_random",
-                                                 "deceptive", "all"};
-  return names;
+std::optional<std::string> opponent_problem(const std::string& spec) {
+  if (spec == "all") return std::nullopt;
+  try {
+    learning::player_registry().check(spec);
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what()) + "; or \"all\" for paper 001's four";
+  }
+  return std::nullopt;
 }
 
 namespace {
@@ -144,7 +150,8 @@ Hyperparameters parse_hyperparameters(const Node& root) {
   hp.results_dir = foos.string("results_dir", hp.results_dir);
   hp.log_csv = foos.string("log_csv", hp.log_csv);
   hp.reward_shaping = foos.boolean("reward_shaping", hp.reward_shaping);
-  hp.opponent = foos.choice("opponent", hp.opponent, opponent_names());
+  hp.opponent = foos.string("opponent", hp.opponent);
+  if (const auto problem = opponent_problem(hp.opponent)) foos.fail("opponent", *problem);
   hp.lesson = foos.integer("lesson", hp.lesson);
   const Node rewards = foos.child("pass_rewards");
   foos.finish();
@@ -244,9 +251,7 @@ void validate(const Hyperparameters& hp, const std::string& where) {
         hp.value_loss_coef >= 0 && std::isfinite(hp.value_loss_coef), "must be >= 0");
   if (std::find(task_names().begin(), task_names().end(), hp.task) == task_names().end())
     fail("foos.task", "unknown task '" + hp.task + "'");
-  if (std::find(opponent_names().begin(), opponent_names().end(), hp.opponent) ==
-      opponent_names().end())
-    fail("foos.opponent", "unknown opponent '" + hp.opponent + "'");
+  if (const auto problem = opponent_problem(hp.opponent)) fail("foos.opponent", *problem);
   check("foos.lesson", hp.lesson, hp.lesson >= 0, "must be >= 0");
   for (const auto& [key, member] : kPassRewardKeys) {
     const double v = hp.pass_rewards.*member;

@@ -339,7 +339,9 @@ int main(int argc, char** argv) {
   app.add_flag("--stochastic", o.stochastic, "sample the actions (default: the most likely)");
   app.add_option("--policy-seed", o.policy_seed, "seed of the sampled actions")
       ->capture_default_str();
-  app.add_option("--opponent", o.opponent, "the task's rule-based opponent, for tasks with one")
+  app.add_option("--opponent", o.opponent,
+                 "the forward pass's opponent: all (paper 001's four) or a player spec "
+                 "(tracking:max_speed_mps=1.5; foos-opponent --help lists them)")
       ->capture_default_str();
   app.add_option("--lesson", o.lesson, "the task's lesson")->capture_default_str();
   app.add_option("--extra", o.extra,

@@ -185,7 +185,11 @@ Command add_eval_command(CLI::App& foos) {
   c.app->add_option("--seed", o->seed, "episode i starts from the task's reset(seed + i)")
       ->capture_default_str();
   c.app->add_option("--task", o->task, "expected task (refused when the policy's differs)");
-  c.app->add_option("--opponent", o->opponent, "the task's rule-based opponent, for tasks with one")
+  c.app
+      ->add_option("--opponent", o->opponent,
+                   "the forward pass's opponent: all (paper 001's four) or a player spec "
+                   "(tracking:max_speed_mps=1.5, classic:skill=weak, policy:PATH; foos-opponent "
+                   "--help lists them)")
       ->capture_default_str();
   c.app->add_option("--lesson", o->lesson, "the task's lesson")->capture_default_str();
   c.app->add_flag("--stochastic", o->stochastic, "sample the actions (default: the most likely)");

@@ -7,8 +7,10 @@
 #include <mutex>
 
 #include "foos/bus/bus.h"
+#include "foos/config/yaml_config.h"
 #include "foos/control/players_classic.h"
 #include "foos/control/policy_paper.h"
+#include "foos/learning/policy_player.h"
 #include "foos/service/announcer.h"
 #include "foos/service/convert.h"
 #include "foos/service/player_input.h"
@@ -21,9 +23,9 @@ namespace {
 struct Options {
   service::CommonOptions common;
   std::string side = "away";
-  std::string player = "classic";  // classic, or a paper policy on one rod
-  std::string skill = "strong";    // classic: strong | weak
-  std::string rod = "midfield";    // paper policies: the rod they drive
+  std::string player = "classic";  // a player spec (control::PlayerRegistry)
+  std::string skill = "strong";    // classic, unless the spec says skill=
+  std::string rod = "midfield";    // one-rod policies, unless the spec says rod=
   uint64_t player_seed = 1;
   std::string ball = "truth";  // truth: table_state's ball; vision: foos/ball
   // Lockstep: wall time to wait for the tick's ball estimate. Generous: on a loaded machine the
@@ -31,16 +33,23 @@ struct Options {
   double ball_wait_s = 0.5;
 };
 
+// A bad player spec is a configuration error (exit status 2), named with the option.
+struct ConfigFailure : config::ConfigError {
+  using config::ConfigError::ConfigError;
+};
+
 std::unique_ptr<control::Player> make_player(const Options& o, const sim2d::TableModel& model,
                                              int side) {
-  const control::PlayerGeometry g = control::player_geometry(model, side);
-  if (o.player == "classic")
-    return std::make_unique<control::ClassicPlayer>(g, control::classic_skill(o.skill));
   const int role = sim2d::rod_index("home." + o.rod);
   if (role < 0)
-    throw std::invalid_argument("--rod '" + o.rod + "' is not goalie, defense, midfield or attack");
-  return control::make_paper_opponent(control::parse_paper_policy(o.player), g,
-                                      static_cast<sim2d::Role>(role));
+    throw ConfigFailure("--rod '" + o.rod + "' is not goalie, defense, midfield or attack");
+  std::string spec = o.player;
+  if (spec == "classic") spec += ":skill=" + o.skill;  // --skill: the spec's default
+  try {
+    return learning::player_registry().make(spec, {&model, side, static_cast<sim2d::Role>(role)});
+  } catch (const std::invalid_argument& e) {
+    throw ConfigFailure(std::string("--player: ") + e.what());
+  }
 }
 
 class Opponent {
@@ -123,13 +132,15 @@ int main(int argc, char** argv) {
   Options o;
   service::add_common_options(app, o.common);
   service::add_side_option(app, o.side);
-  app.add_option("--player", o.player, "classic, oscillating, tracking, biased_random or deceptive")
-      ->check(CLI::IsMember({"classic", "oscillating", "tracking", "biased_random", "deceptive"}))
+  app.add_option("--player", o.player,
+                 "a player: NAME or NAME:key=value,... (e.g. tracking:max_speed_mps=1.5), one "
+                 "of\n" +
+                     learning::player_registry().help())
       ->capture_default_str();
-  app.add_option("--skill", o.skill, "classic player's skill: strong or weak")
+  app.add_option("--skill", o.skill, "classic player's skill: strong or weak (or classic:skill=)")
       ->check(CLI::IsMember({"strong", "weak"}))
       ->capture_default_str();
-  app.add_option("--rod", o.rod, "the rod a paper policy drives")
+  app.add_option("--rod", o.rod, "the rod a one-rod policy drives (or its spec's rod=)")
       ->check(CLI::IsMember({"goalie", "defense", "midfield", "attack"}))
       ->capture_default_str();
   app.add_option("--player-seed", o.player_seed, "seed of the player's own randomness")

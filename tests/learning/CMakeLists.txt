@@ -28,3 +28,8 @@ target_link_libraries(test_pass_search PRIVATE GTest::gtest_main)
 target_compile_definitions(test_pass_search PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(test_pass_search pass_search)
 gtest_discover_tests(test_pass_search DISCOVERY_TIMEOUT 30)
+
+add_executable(test_policy_player test_policy_player.cpp)
+target_link_libraries(test_policy_player PRIVATE foos_learning GTest::gtest_main)
+target_compile_definitions(test_policy_player PRIVATE FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_policy_player)

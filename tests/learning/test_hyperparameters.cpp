@@ -397,8 +397,11 @@ TEST(Hyperparameters, CurriculumAndNewFoosKeysAreRefusedWithKeyPaths) {
       {"behaviors:\n  tt:\nenvironment_parameters:\n  lessons:\n    curriculum: []\n",
        "environment_parameters.lessons: unknown key (did you mean 'lesson'?)"},
       {"behaviors:\n  tt:\nfoos: {opponent: clever}\n",
-       "foos.opponent: must be one of oscillating, tracking, biased_random, deceptive, all; got "
-       "'clever'"},
+       "foos.opponent: unknown player 'clever' in 'clever' (known: biased_random, classic, "
+       "deceptive, fixed, hold, oscillating, policy, random, tracking); or \"all\" for paper "
+       "001's four"},
+      {"behaviors:\n  tt:\nfoos: {opponent: 'tracking:max_speed_mps=-1'}\n",
+       "foos.opponent: tracking: max_speed_mps must be > 0"},
       {"behaviors:\n  tt:\nfoos: {lesson: -2}\n", "foos.lesson: must be >= 0, got -2"},
       {"behaviors:\n  tt:\nfoos: {reward_shaping: 3}\n",
        "foos.reward_shaping: must be true or false"},
@@ -446,8 +449,7 @@ TEST(Hyperparameters, CurriculumConfigsHaveTheirLessons) {
   d.lesson = 0, d.behavior_name = "";
   EXPECT_EQ(c, d);
   // Fig. 9's shaped run is the curriculum run with shaping on, nothing else.
-  Hyperparameters e = pass,
-                  f = load_hyperparameters((dir / "forward_pass_shaped.yaml").string());
+  Hyperparameters e = pass, f = load_hyperparameters((dir / "forward_pass_shaped.yaml").string());
   EXPECT_TRUE(f.reward_shaping);
   f.reward_shaping = false, f.behavior_name = e.behavior_name;
   for (auto& l : f.curriculum) l.behavior = "";

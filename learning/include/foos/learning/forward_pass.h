@@ -108,13 +108,16 @@ class ForwardPassTask : public RodTask {
   // Fires `signal` when it has a transition from the current state; returns its reward.
   bool fire(Signal signal, double& reward);
   void place_opponent(double lateral_fraction, double angle_rad);
+  // The opponent rod's policy of a player spec (control::PlayerRegistry); throws
+  // std::invalid_argument for a bad spec.
+  std::unique_ptr<control::RodPolicy> opponent_policy(const std::string& spec) const;
   double side_x(double table_x) const { return sim2d::side_sign(config_.side) * table_x; }
 
   Config config_;
   int passer_, receiver_, opponent_;
   int opponent_driven_;  // the opponent rod's index among RodTask's driven rods
   int lesson_, active_lesson_;
-  std::vector<control::PaperPolicy> lesson4_;  // the opponents lesson 4 draws from
+  std::vector<std::string> lesson4_;  // the opponents (player specs) lesson 4 draws from
   control::PlayerGeometry opponent_geometry_;
   std::unique_ptr<control::RodPolicy> policy_;
   std::string opponent_name_ = "none";

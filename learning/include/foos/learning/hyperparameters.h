@@ -3,11 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "foos/config/yaml_config.h"
-#include "foos/learning/mlp.h"   // Activation
+#include "foos/learning/mlp.h"  // Activation
 #include "foos/learning/pass_rewards.h"
 #include "foos/learning/task.h"  // ActionSpace
 
@@ -25,8 +26,10 @@ std::string describe_actions(ActionSpace a, const DiscretePower& power);
 
 // The tasks a training file may name (foos.task), as Task::name() spells them.
 const std::vector<std::string>& task_names();
-// The forward pass's opponent policies a training file may name (foos.opponent), "all" last.
-const std::vector<std::string>& opponent_names();
+// What is wrong with a forward-pass opponent a training file names (foos.opponent): "all"
+// (paper 001's four) or a player spec of control::PlayerRegistry ("tracking:max_speed_mps=1.5");
+// nothing when it is good.
+std::optional<std::string> opponent_problem(const std::string& spec);
 
 // One lesson of a curriculum, as ML-Agents' environment_parameters.<p>.curriculum lists them:
 // the task plays lesson `value` until the completion criteria hold, then the next one; the last
