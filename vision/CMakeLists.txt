@@ -6,6 +6,7 @@ add_library(foos_vision STATIC
   src/detector.cpp
   src/tracker.cpp
   src/pipeline.cpp
+  src/frame_source.cpp
   src/sim_camera.cpp
 )
 target_include_directories(foos_vision PUBLIC include)

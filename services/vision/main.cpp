@@ -1,8 +1,10 @@
-// foos-vision: the ball tracker as a service. Takes images from one source — the simulated
-// camera's `foos/camera_frame` on DDS, a V4L2 camera (cv::VideoCapture by index or device
-// path) or a video file — finds and tracks the ball with the vision library, and publishes
-// `foos/ball` (position, velocity, covariance, capture, estimate and publish times, detected or
-// predicted) and diagnostics (fps, processing time per frame, detection rate).
+// foos-vision: the ball tracker as a service; this file is its command line and DDS binding.
+// Frames come from `foos/camera_frame` (checked and pushed into a vision::PushedFrameSource by
+// the reader's thread) or from vision::open_frame_source (a camera, a video, images); a worker
+// thread runs them through vision::TrackingLoop, the loop `foos vision track` runs too, and
+// publishes `foos/ball` (position, velocity, covariance, capture, estimate and publish times,
+// detected or predicted). The main thread announces and publishes diagnostics (fps, processing
+// time per frame, detection rate) every second.
 //
 // In lockstep (DDS source) it registers as a sensor: the simulator waits, on every tick that
 // carried frames, for its ack, sent once the estimate of the tick's last frame is out, so no
@@ -13,23 +15,21 @@
 #include <foosPubSubTypes.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
-#include <cmath>
-#include <fstream>
+#include <exception>
 #include <memory>
 #include <mutex>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <optional>
+#include <thread>
 
+#include "convert.h"
 #include "foos/bus/bus.h"
 #include "foos/config/yaml_config.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
-#include "foos/vision/calibration.h"
+#include "foos/vision/frame_source.h"
 #include "foos/vision/pipeline.h"
-#include "foos/vision/sim_camera.h"
 
 using namespace foos;
 using Clock = std::chrono::steady_clock;
@@ -40,7 +40,7 @@ constexpr const char* kName = "foos-vision";
 
 struct Options {
   service::CommonOptions common;
-  std::string source = "dds";  // dds | a camera index or /dev/videoN | a video file
+  std::string source = "dds";  // dds | vision::open_frame_source's argument
   std::string calibration_file;
   std::string sim_camera_file;  // the exact geometry of a simulated camera instead
   std::string detector_file;
@@ -54,10 +54,20 @@ struct Options {
   std::string csv;
 };
 
-// Seconds since an arbitrary start, for real cameras without a table clock.
-double now_s() {
-  static const auto t0 = Clock::now();
-  return std::chrono::duration<double>(Clock::now() - t0).count();
+// --calibration or --sim-camera, --detector, --background: the library builds the pipeline.
+vision::BallPipeline pipeline(const Options& o, const sim2d::TableModel& model,
+                              double* predict_ahead_s) {
+  if (o.sim_camera_file.empty() && o.calibration_file.empty())
+    throw config::ConfigError(
+        "foos-vision: give --calibration CAM.yaml (a real camera) or "
+        "--sim-camera SIM.yaml (the simulated one)");
+  vision::PipelineFiles files{o.calibration_file, o.sim_camera_file, o.detector_file, {}};
+  if (!o.background_file.empty()) files.backgrounds.push_back(o.background_file);
+  double latency_s = 0;
+  vision::BallPipeline p = vision::load_pipeline(files, model, &latency_s);
+  // Default: the simulated camera's latency (capture to delivery), 0 for a real camera.
+  *predict_ahead_s = o.predict_ahead_s >= 0 ? o.predict_ahead_s : latency_s;
+  return p;
 }
 
 class Vision {
@@ -65,227 +75,115 @@ class Vision {
   explicit Vision(const Options& o)
       : o_(o),
         model_(service::load_model(o.common)),
+        loop_(pipeline(o, model_, &predict_ahead_s_), o.learn_background_frames),
         participant_(kName, o.common.dds_profile),
         ball_writer_(participant_, bus::kBallTopic),
         control_writer_(participant_, bus::kSimControlTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
-        drops_(kName) {
-    vision::Calibration calibration;
-    std::optional<vision::SimCamera> sim;
-    if (!o.sim_camera_file.empty()) {
-      sim.emplace(vision::load_sim_camera_config(o.sim_camera_file), model_);
-      calibration = vision::Calibration::of(sim->camera(), model_.ball_radius_m);
-    } else if (!o.calibration_file.empty()) {
-      calibration = vision::load_calibration(o.calibration_file);
+        drops_(kName),
+        recorder_(o.csv, o.debug_video) {
+    size_ = loop_.pipeline().calibration().intrinsics.size();
+    if (o.source == "dds") {
+      pushed_ = std::make_shared<vision::PushedFrameSource>();
+      source_ = pushed_;
     } else {
-      throw config::ConfigError(
-          "foos-vision: give --calibration CAM.yaml (a real camera) or "
-          "--sim-camera SIM.yaml (the simulated one)");
-    }
-    // Default: the simulated camera's latency (capture to delivery), 0 for a real camera.
-    predict_ahead_s_ = o.predict_ahead_s >= 0 ? o.predict_ahead_s
-                       : sim                  ? sim->config().latency_s
-                                              : 0.0;
-    size_ = calibration.intrinsics.size();
-    vision::DetectorConfig detector =
-        o.sim_camera_file.empty() ||
-                sim->config().colour == vision::SimCameraConfig::ColourMode::Grey
-            ? vision::DetectorConfig::brightness_defaults()
-            : vision::DetectorConfig::colour_defaults();
-    vision::TrackerConfig tracker;
-    if (!o.detector_file.empty()) {
-      // The same file as `foos vision track --detector`: sections detector: and tracker:.
-      const config::Node root = config::Node::load_file(o.detector_file);
-      detector = vision::load_detector_config(root.child("detector"), detector);
-      tracker = vision::load_tracker_config(root.child("tracker"));
-      root.finish();
-    }
-    pipeline_.emplace(calibration, detector, tracker, vision::TrackerGeometry::of(model_));
-    if (sim) pipeline_->learn_background(sim->background());
-    if (!o.background_file.empty()) {
-      const cv::Mat bg = cv::imread(o.background_file, cv::IMREAD_UNCHANGED);
-      if (bg.empty())
-        throw config::ConfigError("--background " + o.background_file + ": cannot read the image");
-      pipeline_->learn_background(bg);
-    }
-    if (!o.csv.empty()) {
-      csv_.open(o.csv);
-      if (!csv_) throw std::runtime_error("--csv " + o.csv + ": cannot write");
-      csv_ << "frame,time_s,detected,lost,u_px,v_px,x_m,y_m,vx_mps,vy_mps,var_x,var_y,var_vx,"
-              "var_vy\n";
+      try {
+        source_ = vision::open_frame_source(o.source, o.fps, o.exposure);
+      } catch (const vision::FrameSourceError& e) {
+        throw config::ConfigError(std::string("--source ") + e.what());
+      }
     }
   }
 
   int run() {
-    service::log(kName, "table " + o_.common.table_id + ", source " + o_.source + ", " +
+    service::log(kName, "table " + o_.common.table_id + ", source " + source_->describe() + ", " +
                             std::to_string(size_.width) + "x" + std::to_string(size_.height) +
                             ", predicting " + std::to_string(predict_ahead_s_ * 1000) +
                             " ms ahead");
-    const int code = o_.source == "dds" ? run_dds() : run_capture();
-    std::lock_guard lock(mutex_);
-    if (video_) video_->release();
-    publish_diagnostics();
-    service::log(kName, "stopped after " + std::to_string(frames_) + " frames, ball found in " +
-                            std::to_string(found_) + "; dropped " +
-                            std::to_string(drops_.dropped_count()) + " frames");
-    return code;
-  }
-
- private:
-  int run_dds() {
-    announce();
-    frame_reader_.emplace(participant_, bus::kCameraFrameTopic,
-                          [this](msg::CameraFrame&& f) { on_frame(f); });
+    if (pushed_) {
+      announce();
+      frame_reader_.emplace(participant_, bus::kCameraFrameTopic,
+                            [this](msg::CameraFrame&& f) { on_frame(f); });
+    }
+    std::thread worker([this] { track_frames(); });
     auto last = Clock::now();
-    while (!bus::Shutdown::wait_for(std::chrono::milliseconds(100))) {
+    while (!bus::Shutdown::wait_for(std::chrono::milliseconds(100)) && !done_) {
       if (Clock::now() - last > std::chrono::seconds(1)) {
-        announce();
+        if (pushed_) announce();
         std::lock_guard lock(mutex_);
         publish_diagnostics();
         last = Clock::now();
       }
     }
     frame_reader_.reset();
-    return 0;
-  }
-
-  // A camera or a video file, read on this thread.
-  int run_capture() {
-    cv::VideoCapture cap;
-    const bool is_index =
-        !o_.source.empty() && std::all_of(o_.source.begin(), o_.source.end(), ::isdigit);
-    const bool is_file = !is_index && o_.source.rfind("/dev/", 0) != 0;
-    if (is_index ? !cap.open(std::stoi(o_.source), cv::CAP_V4L2) : !cap.open(o_.source))
-      throw config::ConfigError("--source " + o_.source + ": cannot open it as " +
-                                (is_index  ? "a camera index"
-                                 : is_file ? "a video file"
-                                           : "a camera"));
-    if (!is_file) {
-      if (o_.fps > 0) cap.set(cv::CAP_PROP_FPS, o_.fps);
-      if (o_.exposure != 0) cap.set(cv::CAP_PROP_EXPOSURE, o_.exposure);
-    }
-    const double file_fps = o_.fps > 0 ? o_.fps : cap.get(cv::CAP_PROP_FPS);
-    cv::Mat frame, first;
-    uint64_t index = 0;
-    int learnt = 0;
-    cv::Mat background_sum;
-    while (!bus::Shutdown::requested() && cap.read(frame)) {
-      const double t = is_file ? index / (file_fps > 0 ? file_fps : 200.0) : now_s();
-      if (learnt < o_.learn_background_frames) {
-        cv::Mat f;
-        frame.convertTo(f, CV_32F);
-        background_sum = background_sum.empty() ? f : background_sum + f;
-        if (++learnt == o_.learn_background_frames) {
-          cv::Mat bg;
-          background_sum.convertTo(bg, frame.type(), 1.0 / learnt);
-          std::lock_guard lock(mutex_);
-          pipeline_->learn_background(bg);
-        }
-        ++index;
-        continue;
-      }
-      std::lock_guard lock(mutex_);
-      process(frame, t, o_.exposure_s, index++, 0, false);
-    }
-    return 0;
-  }
-
-  void on_frame(const msg::CameraFrame& f) {
+    if (pushed_) pushed_->close();
+    worker.join();
+    if (error_) std::rethrow_exception(error_);
+    recorder_.close();
     std::lock_guard lock(mutex_);
-    drops_.received();
-    if (f.table_id() != o_.common.table_id)
-      return drops_.drop("camera_frame for table '" + f.table_id() + "', not served here");
-    if (f.channels() != 1 && f.channels() != 3)
-      return drops_.drop("camera_frame with " + std::to_string(f.channels()) +
-                         " channels (1 grey or 3 BGR)");
-    if (f.width() != size_.width || f.height() != size_.height)
-      return drops_.drop("camera_frame of " + std::to_string(f.width()) + "x" +
-                         std::to_string(f.height()) + ", the calibration is for " +
-                         std::to_string(size_.width) + "x" + std::to_string(size_.height));
-    const size_t expected = size_t{f.width()} * f.height() * f.channels();
-    if (f.data().size() != expected)
-      return drops_.drop("camera_frame data of " + std::to_string(f.data().size()) +
-                         " bytes, its size says " + std::to_string(expected));
-    if (!std::isfinite(f.capture_time_s()))
-      return drops_.drop("camera_frame capture time is not finite");
-    // A view of the sample's bytes: no copy.
-    const cv::Mat image(f.height(), f.width(), f.channels() == 1 ? CV_8UC1 : CV_8UC3,
-                        const_cast<uint8_t*>(f.data().data()));
-    process(image, f.capture_time_s(), f.exposure_s(), f.frame_index(), f.tick(), f.last_in_tick());
+    publish_diagnostics();
+    service::log(kName, "stopped after " + std::to_string(frames_) + " frames, ball found in " +
+                            std::to_string(found_) + "; dropped " +
+                            std::to_string(drops_.dropped_count()) + " frames");
+    return 0;
   }
 
-  // mutex_ held.
-  void process(const cv::Mat& image, double capture_s, double exposure_s, uint64_t index,
-               uint64_t tick, bool ack) {
-    const auto t0 = Clock::now();
-    // A moving ball's blob is centred where it was in the middle of the exposure, which
-    // ends at capture_s: that is when the measurement was taken.
-    const double measured_s = capture_s - 0.5 * std::max(0.0, exposure_s);
-    vision::BallEstimateV e = pipeline_->process(image, measured_s);
-    const bool detected = e.detected;
-    e = pipeline_->tracker().estimate_at(capture_s);
-    e.detected = detected;
-    const vision::BallEstimateV ahead =
-        pipeline_->tracker().estimate_at(capture_s + predict_ahead_s_);
-    processing_s_.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-    ++frames_;
-    found_ += e.detected;
-    ++frames_since_diag_;
-    found_since_diag_ += e.detected;
+ private:
+  // The worker: every frame of the source, until its end or shutdown.
+  void track_frames() {
+    try {
+      while (!bus::Shutdown::requested()) {
+        std::optional<vision::Frame> f = source_->next();
+        if (!f) break;
+        if (!pushed_) f->exposure_s = o_.exposure_s;  // DDS frames carry their own
+        process(*f);
+      }
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+    done_ = true;
+  }
 
-    msg::BallEstimate b;
-    b.table_id(o_.common.table_id);
-    b.tick(tick);
-    b.capture_time_s(capture_s);
-    b.estimate_time_s(capture_s + predict_ahead_s_);
-    b.x_m(ahead.state[0]);
-    b.y_m(ahead.state[1]);
-    b.vx_mps(ahead.state[2]);
-    b.vy_mps(ahead.state[3]);
-    for (int i = 0; i < 16; ++i) b.covariance()[i] = ahead.covariance(i / 4, i % 4);
-    b.detected(e.detected);
-    b.lost(e.lost);
-    b.publish_time_s(tick ? capture_s : now_s());
+  // The reader's thread: checks a sample and hands it to the worker.
+  void on_frame(const msg::CameraFrame& m) {
+    drops_.received();
+    std::string why;
+    std::optional<vision::Frame> f = vision_service::frame_of(m, o_.common.table_id, size_, &why);
+    if (!f) return drops_.drop(why);
+    if (!pushed_->push(std::move(*f)))
+      drops_.drop("camera_frame pushed out by newer ones before it was tracked");
+  }
+
+  // The worker: one frame through the loop, its estimate out.
+  void process(const vision::Frame& f) {
+    const auto t0 = Clock::now();
+    const vision::TrackedFrame t = loop_.process(f);
+    const vision::BallEstimateV ahead = loop_.estimate_at(f.capture_time_s + predict_ahead_s_);
+    const double took_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (!t.background) {
+      std::lock_guard lock(mutex_);
+      processing_s_.push_back(took_s);
+      ++frames_;
+      found_ += t.estimate.detected;
+      ++frames_since_diag_;
+      found_since_diag_ += t.estimate.detected;
+    }
+    // Background frames too: lost, no track yet (a player waiting for the tick's estimate
+    // gets one). Published on the frame's clock: the table's in lockstep, else capture plus the
+    // time since the frame was read.
+    const double publish_s =
+        f.tick ? f.capture_time_s
+               : f.capture_time_s + std::chrono::duration<double>(Clock::now() - t0).count();
+    const msg::BallEstimate b = vision_service::ball_msg(o_.common.table_id, f, t.estimate, ahead,
+                                                         predict_ahead_s_, publish_s);
     ball_writer_.write(b);
-    if (ack) {
+    if (f.last_in_tick) {
       msg::SimControl a = registration();
       a.kind(static_cast<uint8_t>(lockstep::Kind::Ack));
-      a.tick(tick);
+      a.tick(f.tick);
       control_writer_.write(a);
     }
-    if (csv_) write_csv(index, capture_s, e);
-    if (!o_.debug_video.empty()) write_debug(image, e);
-  }
-
-  void write_csv(uint64_t index, double t, const vision::BallEstimateV& e) {
-    const vision::Detection& d = pipeline_->last_detection();
-    char line[512];
-    std::snprintf(
-        line, sizeof line, "%llu,%.6f,%d,%d,%.3f,%.3f,%.6f,%.6f,%.5f,%.5f,%.3e,%.3e,%.3e,%.3e\n",
-        static_cast<unsigned long long>(index), t, e.detected ? 1 : 0, e.lost ? 1 : 0,
-        d.found ? d.pixel.x : NAN, d.found ? d.pixel.y : NAN, e.state[0], e.state[1], e.state[2],
-        e.state[3], e.covariance(0, 0), e.covariance(1, 1), e.covariance(2, 2), e.covariance(3, 3));
-    csv_ << line;
-  }
-
-  void write_debug(const cv::Mat& image, const vision::BallEstimateV& e) {
-    cv::Mat bgr;
-    if (image.channels() == 1)
-      cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
-    else
-      bgr = image.clone();
-    const vision::Detection& d = pipeline_->last_detection();
-    if (d.found) cv::circle(bgr, d.pixel, std::max(3, int(d.radius_px)), {0, 255, 0}, 1);
-    cv::Point2d px;
-    if (pipeline_->calibration().table_to_pixel({e.state[0], e.state[1]}, &px))
-      cv::drawMarker(bgr, px, e.detected ? cv::Scalar(255, 0, 0) : cv::Scalar(0, 0, 255),
-                     cv::MARKER_CROSS, 12, 1);
-    if (!video_) {
-      video_.emplace(o_.debug_video, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 50.0, bgr.size());
-      if (!video_->isOpened())
-        throw std::runtime_error("--debug-video " + o_.debug_video + ": cannot write");
-    }
-    video_->write(bgr);
+    recorder_.record(f, t, loop_.pipeline().calibration());
   }
 
   msg::SimControl registration() const {
@@ -316,16 +214,19 @@ class Vision {
   Options o_;
   sim2d::TableModel model_;
   double predict_ahead_s_ = 0;
+  vision::TrackingLoop loop_;  // the worker's
   cv::Size size_;
   bus::Participant participant_;
   bus::Writer<msg::BallEstimate, msg::BallEstimatePubSubType> ball_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
   service::DropCounter drops_;
-  std::mutex mutex_;  // the pipeline and the counters: frames arrive on a reader's thread
-  std::optional<vision::BallPipeline> pipeline_;
-  std::ofstream csv_;
-  std::optional<cv::VideoWriter> video_;
+  std::shared_ptr<vision::FrameSource> source_;
+  std::shared_ptr<vision::PushedFrameSource> pushed_;  // the DDS source, else null
+  vision::TrackRecorder recorder_;                     // --csv, --debug-video: the worker's
+  std::atomic<bool> done_{false};
+  std::exception_ptr error_;
+  std::mutex mutex_;  // the counters: the worker counts, the main thread publishes
   std::vector<double> processing_s_;
   uint64_t frames_ = 0, found_ = 0, frames_since_diag_ = 0, found_since_diag_ = 0;
   Clock::time_point last_diag_ = Clock::now();
@@ -340,7 +241,8 @@ int main(int argc, char** argv) {
   Options o;
   service::add_common_options(app, o.common);
   app.add_option("--source", o.source,
-                 "dds (foos/camera_frame), a camera (index or /dev/videoN) or a video file")
+                 "dds (foos/camera_frame), a camera (index or /dev/videoN), a video file, a "
+                 "folder or glob of images (natural order)")
       ->capture_default_str();
   app.add_option("--calibration", o.calibration_file,
                  "the camera's calibration (foos vision calibrate)")
@@ -354,9 +256,11 @@ int main(int argc, char** argv) {
   app.add_option("--background", o.background_file, "an image of the empty table")
       ->check(CLI::ExistingFile);
   app.add_option("--learn-background-frames", o.learn_background_frames,
-                 "camera/file: average the first N frames (an empty table) as the background")
+                 "learn the background from the first N frames (an empty table), each one")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--fps", o.fps, "camera: requested frame rate; file: its frame rate")
+  app.add_option(
+         "--fps", o.fps,
+         "camera: requested frame rate; files: their rate (default a video's own, else 200)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--exposure", o.exposure, "camera: requested exposure (driver units)");
   app.add_option("--exposure-s", o.exposure_s,

@@ -1,0 +1,66 @@
+#include "convert.h"
+
+#include <cmath>
+
+namespace foos::vision_service {
+
+std::optional<vision::Frame> frame_of(const msg::CameraFrame& m, const std::string& table_id,
+                                      cv::Size size, std::string* why) {
+  if (m.table_id() != table_id) {
+    *why = "camera_frame for table '" + m.table_id() + "', not served here";
+    return std::nullopt;
+  }
+  if (m.channels() != 1 && m.channels() != 3) {
+    *why = "camera_frame with " + std::to_string(m.channels()) + " channels (1 grey or 3 BGR)";
+    return std::nullopt;
+  }
+  if (m.width() != size.width || m.height() != size.height) {
+    *why = "camera_frame of " + std::to_string(m.width()) + "x" + std::to_string(m.height()) +
+           ", the calibration is for " + std::to_string(size.width) + "x" +
+           std::to_string(size.height);
+    return std::nullopt;
+  }
+  const size_t expected = size_t{m.width()} * m.height() * m.channels();
+  if (m.data().size() != expected) {
+    *why = "camera_frame data of " + std::to_string(m.data().size()) + " bytes, its size says " +
+           std::to_string(expected);
+    return std::nullopt;
+  }
+  if (!std::isfinite(m.capture_time_s())) {
+    *why = "camera_frame capture time is not finite";
+    return std::nullopt;
+  }
+  vision::Frame f;
+  f.image = cv::Mat(m.height(), m.width(), m.channels() == 1 ? CV_8UC1 : CV_8UC3,
+                    const_cast<uint8_t*>(m.data().data()))
+                .clone();
+  f.capture_time_s = m.capture_time_s();
+  f.exposure_s = m.exposure_s();
+  f.index = m.frame_index();
+  f.name = "frame " + std::to_string(m.frame_index());
+  f.tick = m.tick();
+  f.last_in_tick = m.last_in_tick();
+  return f;
+}
+
+msg::BallEstimate ball_msg(const std::string& table_id, const vision::Frame& f,
+                           const vision::BallEstimateV& at_capture,
+                           const vision::BallEstimateV& ahead, double predict_ahead_s,
+                           double publish_time_s) {
+  msg::BallEstimate b;
+  b.table_id(table_id);
+  b.tick(f.tick);
+  b.capture_time_s(f.capture_time_s);
+  b.estimate_time_s(f.capture_time_s + predict_ahead_s);
+  b.x_m(ahead.state[0]);
+  b.y_m(ahead.state[1]);
+  b.vx_mps(ahead.state[2]);
+  b.vy_mps(ahead.state[3]);
+  for (int i = 0; i < 16; ++i) b.covariance()[i] = ahead.covariance(i / 4, i % 4);
+  b.detected(at_capture.detected);
+  b.lost(at_capture.lost);
+  b.publish_time_s(publish_time_s);
+  return b;
+}
+
+}  // namespace foos::vision_service
