@@ -4,8 +4,10 @@ add_executable(test_vision
   test_detector.cpp
   test_tracker.cpp
   test_sim_camera.cpp
+  test_frame_source.cpp
 )
 target_link_libraries(test_vision PRIVATE foos_vision GTest::gtest_main)
+target_compile_definitions(test_vision PRIVATE FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_vision DISCOVERY_TIMEOUT 30)
 
 # The whole chain on rendered frames (simulated camera -> pipeline).
