@@ -1,20 +1,22 @@
 // foos-vision as a process: frames in on foos/camera_frame (or from a file), ball estimates
 // out on foos/ball; corrupt frames dropped and counted, never a crash; a file source gives the
-// same estimates as the DDS source for the same frames.
+// same estimates as the DDS source for the same frames, and so does `foos vision track` on a
+// folder of them.
 #include <foosPubSubTypes.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <thread>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <thread>
 
 #include "../vision/shots.h"
 #include "child_process.h"
 #include "foos/bus/bus.h"
+#include "foos/lockstep/roster.h"
 
 namespace foos {
 namespace {
@@ -209,6 +211,68 @@ TEST_F(VisionService, VideoFileSourceGivesTheSameEstimatesAsTheDdsSource) {
   const std::string a = read_all(dir_ + "/file.csv"), b = read_all(dir_ + "/dds.csv");
   EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 41);  // header + 40 frames
   EXPECT_EQ(a, b);
+}
+
+// The check across the two tools: `foos vision track` on a folder of the frames and
+// foos-vision fed the same frames on foos/camera_frame write the same CSV rows (one header, one
+// loop), but for the last column, the frame's name (the file's, or "frame N").
+TEST_F(VisionService, TrackOnAFolderGivesTheSameEstimatesAsTheDdsSource) {
+  const Filmed filmed = film();
+  const sim2d::TableModel model = sim2d::build_model(sim2d::TableConfig::defaults());
+  const vision::SimCamera camera(vision::load_sim_camera_config(kCamera), model);
+  std::filesystem::create_directories(dir_ + "/frames");
+  ASSERT_TRUE(cv::imwrite(dir_ + "/empty.png", camera.background()));
+  for (size_t i = 0; i < filmed.images.size(); ++i)  // unpadded: natural order
+    ASSERT_TRUE(cv::imwrite(dir_ + "/frames/f" + std::to_string(i) + ".png", filmed.images[i]));
+  const std::string calibration =
+      std::string(FOOS_SOURCE_DIR) + "/vision/cameras/example_below.calibration.yaml";
+  {
+    ChildProcess track({bin("foos"), "vision", "track", dir_ + "/frames", "--camera", calibration,
+                        "--background", dir_ + "/empty.png", "--fps", "200", "--exposure-s",
+                        "0.002", "--csv", dir_ + "/track.csv", "-q"},
+                       dir_ + "/track.log");
+    ASSERT_EQ(track.wait(30s), 0) << track.output();
+  }
+  ChildProcess vision({bin("foos-vision"), "--table-id", "t1", "--calibration", calibration,
+                       "--background", dir_ + "/empty.png", "--csv", dir_ + "/dds.csv"},
+                      dir_ + "/vision.log");
+  bus::Participant p("test");
+  bus::Writer<msg::CameraFrame, msg::CameraFramePubSubType> frames(p, bus::kCameraFrameTopic);
+  // As in lockstep: each frame is its tick's last, and the next goes once its ack is back. The
+  // service's registration (sim_control keeps it for late joiners) arriving first shows that
+  // its sim_control writer, the acks' one, has matched this reader.
+  std::atomic<bool> registered{false};
+  std::atomic<uint64_t> acked{0};
+  bus::Reader<msg::SimControl, msg::SimControlPubSubType> control_reader(
+      p, bus::kSimControlTopic, [&](msg::SimControl&& c) {
+        if (c.agent_id() != "foos-vision") return;
+        if (c.kind() == static_cast<uint8_t>(lockstep::Kind::Register)) registered = true;
+        if (c.kind() == static_cast<uint8_t>(lockstep::Kind::Ack)) acked = c.tick();
+      });
+  ASSERT_TRUE(frames.wait_for_readers(1, 10s)) << vision.output();
+  ASSERT_TRUE(eventually([&] { return registered.load(); }, 10s)) << vision.output();
+  for (size_t i = 0; i < filmed.images.size(); ++i) {
+    frames.write(frame_msg(filmed.images[i], i, i / 200.0));
+    ASSERT_TRUE(eventually([&] { return acked.load() == i + 1; }, 5s)) << i << vision.output();
+  }
+  vision.kill(SIGTERM);
+  ASSERT_EQ(vision.wait(), 0) << vision.output();
+  // Both: header + 40 rows, equal but for the names.
+  const auto rows = [](const std::string& file) {
+    std::ifstream in(file);
+    std::vector<std::string> out;
+    for (std::string line; std::getline(in, line);) out.push_back(line);
+    return out;
+  };
+  const std::vector<std::string> a = rows(dir_ + "/track.csv"), b = rows(dir_ + "/dds.csv");
+  ASSERT_EQ(a.size(), 41u);
+  ASSERT_EQ(b.size(), a.size());
+  EXPECT_EQ(a[0], b[0]);
+  for (size_t i = 1; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].substr(0, a[i].rfind(',')), b[i].substr(0, b[i].rfind(','))) << i;
+    EXPECT_EQ(a[i].substr(a[i].rfind(',') + 1), "f" + std::to_string(i - 1) + ".png");
+    EXPECT_EQ(b[i].substr(b[i].rfind(',') + 1), "frame " + std::to_string(i - 1));
+  }
 }
 
 }  // namespace
