@@ -1,6 +1,9 @@
 #include "convert.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "foos/service/convert.h"
 
 namespace foos::vision_service {
 
@@ -61,6 +64,32 @@ msg::BallEstimate ball_msg(const std::string& table_id, const vision::Frame& f,
   b.lost(at_capture.lost);
   b.publish_time_s(publish_time_s);
   return b;
+}
+
+void FrameStats::add(double processing_s, bool detected) {
+  processing_s_.push_back(processing_s);
+  ++frames_;
+  found_ += detected;
+  window_found_ += detected;
+}
+
+msg::Diagnostics FrameStats::take(const std::string& table_id, const std::string& process,
+                                  const service::DropCounter& drops) {
+  double median = 0;
+  const size_t n = processing_s_.size();
+  if (n > 0) {
+    std::nth_element(processing_s_.begin(), processing_s_.begin() + n / 2, processing_s_.end());
+    median = processing_s_[n / 2];
+  }
+  const auto now = std::chrono::steady_clock::now();
+  const double since = std::chrono::duration<double>(now - window_start_).count();
+  msg::Diagnostics d = service::diagnostics(table_id, process, 0, drops, since > 0 ? n / since : 0);
+  d.processing_time_s(median);
+  d.detection_rate(n ? double(window_found_) / n : 0);
+  processing_s_.clear();
+  window_found_ = 0;
+  window_start_ = now;
+  return d;
 }
 
 }  // namespace foos::vision_service

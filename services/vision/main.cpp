@@ -1,20 +1,15 @@
 // foos-vision: the ball tracker as a service; this file is its command line and DDS binding.
-// Frames come from `foos/camera_frame` (checked and pushed into a vision::PushedFrameSource by
-// the reader's thread) or from vision::open_frame_source (a camera, a video, images); a worker
-// thread runs them through vision::TrackingLoop, the loop `foos vision track` runs too, and
-// publishes `foos/ball` (position, velocity, covariance, capture, estimate and publish times,
-// detected or predicted). The main thread announces and publishes diagnostics (fps, processing
-// time per frame, detection rate) every second.
+// Frames come from `foos/camera_frame` (checked in convert.cpp and pushed into a
+// vision::PushedFrameSource by the reader's thread; bad ones dropped, counted and logged) or
+// from vision::open_frame_source (a camera, a video, images); a worker thread runs them
+// through vision::TrackingLoop, the loop `foos vision track` runs too, and publishes
+// `foos/ball`. The main thread announces and publishes diagnostics every second.
 //
 // In lockstep (DDS source) it registers as a sensor: the simulator waits, on every tick that
 // carried frames, for its ack, sent once the estimate of the tick's last frame is out, so no
 // frame is skipped and a player deciding on that tick gets the estimate made from it.
-//
-// Bad frames (wrong size for the calibration, data length not width x height x channels, a
-// channel count other than 1 or 3, another table's) are dropped, counted and logged.
 #include <foosPubSubTypes.h>
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -38,6 +33,10 @@ namespace {
 
 constexpr const char* kName = "foos-vision";
 
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
 struct Options {
   service::CommonOptions common;
   std::string source = "dds";  // dds | vision::open_frame_source's argument
@@ -54,20 +53,15 @@ struct Options {
   std::string csv;
 };
 
-// --calibration or --sim-camera, --detector, --background: the library builds the pipeline.
-vision::BallPipeline pipeline(const Options& o, const sim2d::TableModel& model,
-                              double* predict_ahead_s) {
+// --calibration or --sim-camera, --detector, --background: what the library builds from.
+vision::PipelineFiles pipeline_files(const Options& o) {
   if (o.sim_camera_file.empty() && o.calibration_file.empty())
     throw config::ConfigError(
         "foos-vision: give --calibration CAM.yaml (a real camera) or "
         "--sim-camera SIM.yaml (the simulated one)");
   vision::PipelineFiles files{o.calibration_file, o.sim_camera_file, o.detector_file, {}};
   if (!o.background_file.empty()) files.backgrounds.push_back(o.background_file);
-  double latency_s = 0;
-  vision::BallPipeline p = vision::load_pipeline(files, model, &latency_s);
-  // Default: the simulated camera's latency (capture to delivery), 0 for a real camera.
-  *predict_ahead_s = o.predict_ahead_s >= 0 ? o.predict_ahead_s : latency_s;
-  return p;
+  return files;
 }
 
 class Vision {
@@ -75,13 +69,16 @@ class Vision {
   explicit Vision(const Options& o)
       : o_(o),
         model_(service::load_model(o.common)),
-        loop_(pipeline(o, model_, &predict_ahead_s_), o.learn_background_frames),
+        loop_(vision::load_pipeline(pipeline_files(o), model_, &predict_ahead_s_),
+              o.learn_background_frames),
         participant_(kName, o.common.dds_profile),
         ball_writer_(participant_, bus::kBallTopic),
         control_writer_(participant_, bus::kSimControlTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         drops_(kName),
         recorder_(o.csv, o.debug_video) {
+    // Default: the simulated camera's latency (in predict_ahead_s_ now), 0 for a real camera.
+    if (o.predict_ahead_s >= 0) predict_ahead_s_ = o.predict_ahead_s;
     size_ = loop_.pipeline().calibration().intrinsics.size();
     if (o.source == "dds") {
       pushed_ = std::make_shared<vision::PushedFrameSource>();
@@ -122,9 +119,9 @@ class Vision {
     recorder_.close();
     std::lock_guard lock(mutex_);
     publish_diagnostics();
-    service::log(kName, "stopped after " + std::to_string(frames_) + " frames, ball found in " +
-                            std::to_string(found_) + "; dropped " +
-                            std::to_string(drops_.dropped_count()) + " frames");
+    service::log(kName, "stopped after " + std::to_string(stats_.frames()) +
+                            " frames, ball found in " + std::to_string(stats_.found()) +
+                            "; dropped " + std::to_string(drops_.dropped_count()) + " frames");
     return 0;
   }
 
@@ -159,24 +156,16 @@ class Vision {
     const auto t0 = Clock::now();
     const vision::TrackedFrame t = loop_.process(f);
     const vision::BallEstimateV ahead = loop_.estimate_at(f.capture_time_s + predict_ahead_s_);
-    const double took_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double took_s = seconds_since(t0);
     if (!t.background) {
       std::lock_guard lock(mutex_);
-      processing_s_.push_back(took_s);
-      ++frames_;
-      found_ += t.estimate.detected;
-      ++frames_since_diag_;
-      found_since_diag_ += t.estimate.detected;
+      stats_.add(took_s, t.estimate.detected);
     }
-    // Background frames too: lost, no track yet (a player waiting for the tick's estimate
-    // gets one). Published on the frame's clock: the table's in lockstep, else capture plus the
-    // time since the frame was read.
-    const double publish_s =
-        f.tick ? f.capture_time_s
-               : f.capture_time_s + std::chrono::duration<double>(Clock::now() - t0).count();
-    const msg::BallEstimate b = vision_service::ball_msg(o_.common.table_id, f, t.estimate, ahead,
-                                                         predict_ahead_s_, publish_s);
-    ball_writer_.write(b);
+    // Background frames too (lost: no track yet), on the frame's clock: the table's in
+    // lockstep, else capture plus the time since the frame was read.
+    const double publish_s = f.capture_time_s + (f.tick ? 0 : seconds_since(t0));
+    ball_writer_.write(vision_service::ball_msg(o_.common.table_id, f, t.estimate, ahead,
+                                                predict_ahead_s_, publish_s));
     if (f.last_in_tick) {
       msg::SimControl a = registration();
       a.kind(static_cast<uint8_t>(lockstep::Kind::Ack));
@@ -194,21 +183,7 @@ class Vision {
 
   // mutex_ held.
   void publish_diagnostics() {
-    double median = 0;
-    if (!processing_s_.empty()) {
-      std::nth_element(processing_s_.begin(), processing_s_.begin() + processing_s_.size() / 2,
-                       processing_s_.end());
-      median = processing_s_[processing_s_.size() / 2];
-    }
-    const double since = std::chrono::duration<double>(Clock::now() - last_diag_).count();
-    msg::Diagnostics d = service::diagnostics(o_.common.table_id, kName, 0, drops_,
-                                              since > 0 ? frames_since_diag_ / since : 0);
-    d.processing_time_s(median);
-    d.detection_rate(frames_since_diag_ ? double(found_since_diag_) / frames_since_diag_ : 0);
-    diagnostics_writer_.write(d);
-    processing_s_.clear();
-    frames_since_diag_ = found_since_diag_ = 0;
-    last_diag_ = Clock::now();
+    diagnostics_writer_.write(stats_.take(o_.common.table_id, kName, drops_));
   }
 
   Options o_;
@@ -227,9 +202,7 @@ class Vision {
   std::atomic<bool> done_{false};
   std::exception_ptr error_;
   std::mutex mutex_;  // the counters: the worker counts, the main thread publishes
-  std::vector<double> processing_s_;
-  uint64_t frames_ = 0, found_ = 0, frames_since_diag_ = 0, found_since_diag_ = 0;
-  Clock::time_point last_diag_ = Clock::now();
+  vision_service::FrameStats stats_;
   // Last: no callback before the rest exists.
   std::optional<bus::Reader<msg::CameraFrame, msg::CameraFramePubSubType>> frame_reader_;
 };
