@@ -33,11 +33,24 @@ RodController& TableLoop::rod(int rod) {
 void TableLoop::step(const sim2d::TableModel& model, sim2d::TableState& state,
                      std::vector<sim2d::Event>* events) {
   if (state.step_count % static_cast<uint64_t>(rates_.control_steps) == 0) {
-    const TableFeedback feedback = feedback_of(state);
-    for (SideController& s : sides_)
-      motors_.set_side(s.side(), to_motors(s.update(feedback)), state.time_s);
+    for (int r = 0; r < sim2d::kRods; ++r) {
+      if (!drives(r)) continue;
+      const sim2d::RodState& rs = state.rods[r];
+      const RodOutput out = rod(r).update({state.time_s, rs.lateral.position, rs.rotary.position});
+      motors_.set_rod(r, {to_motor(out.lateral), to_motor(out.rotary)}, state.time_s);
+    }
   }
   sim2d::step(model, state, motors_.commands(), events);
+}
+
+void TableLoop::drive_only(const std::vector<int>& rods) {
+  driven_ = 0;
+  for (int r : rods) {
+    if (r < 0 || r >= sim2d::kRods)
+      throw std::out_of_range("TableLoop::drive_only: no rod " + std::to_string(r));
+    driven_ |= 1u << r;
+  }
+  motors_.hold_all();
 }
 
 void TableLoop::reset() {

@@ -43,6 +43,7 @@ void RodTask::set_discrete_power(const DiscretePower& power) {
 
 int RodTask::drive(int rod) {
   driven_.push_back(rod);
+  loop_.drive_only(driven_);  // the others hold, and cost no controller step
   return static_cast<int>(driven_.size()) - 1;
 }
 

@@ -18,6 +18,11 @@ void MotorInputs::set_side(int side, const SideMotorCommands& commands, double n
   last_set_s_[side] = now_s;
 }
 
+void MotorInputs::set_rod(int rod, const RodMotorCommand& command, double now_s) {
+  commands_[rod] = command;
+  last_set_s_[rod_side(rod)] = now_s;
+}
+
 void MotorInputs::expire(double now_s) {
   if (watchdog_s_ <= 0) return;
   for (int side = 0; side < kSides; ++side)

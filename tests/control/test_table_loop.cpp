@@ -135,6 +135,22 @@ TEST(TableLoop, ControllersRunAtTheControlRateAndHoldTheirOutputInBetween) {
   EXPECT_GE(changes, 3);  // the PID's output moves as the rod approaches its target
 }
 
+TEST(TableLoop, AnUndrivenRodHoldsWhateverItsControllerIsTold) {
+  Table t;
+  TableLoop loop(t.model);
+  loop.drive_only({sim2d::rod_of(0, Role::Attack)});
+  RodCommand spin;
+  spin.mode = Mode::Power;
+  spin.rotary = 0.5;
+  loop.side(0).command(Role::Attack, spin, 0.0);
+  loop.side(0).command(Role::Goalie, spin, 0.0);  // accepted, but the goalie is not driven
+  t.run(loop, 0.05);
+  EXPECT_GT(std::abs(t.state.rods[sim2d::rod_of(0, Role::Attack)].rotary.velocity), 30.0);
+  EXPECT_EQ(t.state.rods[sim2d::rod_of(0, Role::Goalie)].rotary.position, 0.0);
+  EXPECT_TRUE(loop.motors()[sim2d::rod_of(0, Role::Goalie)].rotary.hold);
+  EXPECT_THROW(loop.drive_only({8}), std::out_of_range);
+}
+
 TEST(TableLoop, RefusesRatesBelowOne) {
   Table t;
   EXPECT_THROW(TableLoop(t.model, {}, {.control_steps = 0}), std::invalid_argument);

@@ -25,7 +25,9 @@ TableRig::TableRig(const RigConfig& config, uint64_t seed)
       state_(sim2d::initial_state(model_)),
       loop_(model_),
       sensor_(config.sensor, model_, seed ^ 0x5eed5eedull),
-      rng_(seed * 6364136223846793005ull + 0x0d21e5ull) {}
+      rng_(seed * 6364136223846793005ull + 0x0d21e5ull) {
+  loop_.drive_only({config.rod});  // the other rods stay where reset() placed them, holding
+}
 
 double TableRig::figure_nominal_y_m() const {
   const sim2d::RodConfig& rc = model_.config.rods[config_.rod];

@@ -49,6 +49,11 @@ class TableLoop {
   void step(const sim2d::TableModel& model, sim2d::TableState& state,
             std::vector<sim2d::Event>* events = nullptr);
 
+  // Which rods the loop drives (all by default). An undriven rod's controller is not run and
+  // its motors hold: a learning task that commands one rod pays for one controller a step.
+  void drive_only(const std::vector<int>& rods);
+  bool drives(int rod) const { return (driven_ >> rod) & 1u; }
+
   // Fresh controllers (no command, hold) and every motor holding: an episode's start.
   void reset();
   const sim2d::MotorCommands& motors() const { return motors_.commands(); }
@@ -58,6 +63,7 @@ class TableLoop {
   LoopRates rates_;
   std::array<SideController, sim2d::kSides> sides_;
   sim2d::MotorInputs motors_;
+  uint32_t driven_ = (1u << sim2d::kRods) - 1;  // bit r: rod r is driven
 };
 
 }  // namespace foos::control

@@ -18,6 +18,8 @@ class MotorInputs {
 
   // A side's commands (table frame, by role), received at now_s.
   void set_side(int side, const SideMotorCommands& commands, double now_s);
+  // One rod's command (table rod index), received at now_s: its side's receive time too.
+  void set_rod(int rod, const RodMotorCommand& command, double now_s);
   // Every side whose last commands are more than watchdog_s older than now_s holds all its
   // rods; the commands are kept held until the side's next set_side.
   void expire(double now_s);
