@@ -32,6 +32,7 @@ add_library(foos_starkick STATIC
   src/starkick/lock.cpp
   src/starkick/table_rig.cpp
   src/starkick/lock_action.cpp
+  src/starkick/trial.cpp
   src/starkick/segments.cpp
   src/starkick/slide_kick.cpp
   src/starkick/experiment.cpp

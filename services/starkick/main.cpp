@@ -33,6 +33,7 @@
 #include "foos/service/table_reset.h"
 #include "foos/starkick/experiment.h"
 #include "foos/starkick/files.h"
+#include "foos/starkick/trial.h"
 
 using namespace foos;
 using namespace foos::starkick;
@@ -79,6 +80,8 @@ class StarKick {
         command_writer_(participant_, bus::rod_command_topic(kSide)),
         control_writer_(participant_, bus::kSimControlTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
+        machine_(config_, kRod, kFigureOnRod, model_.rods[kRod].first_figure + kFigureOnRod,
+                 model_.rods[kRod].x_m, figure_nominal_y(model_), lock_, slide_),
         state_reader_(participant_, bus::kTableStateTopic,
                       [this](msg::TableState&& m) { on_state(m); }) {
     if (resume_ && resume_->demonstration_description != demo_.description)
@@ -135,8 +138,6 @@ class StarKick {
   }
 
  private:
-  enum class Phase { Start, Resetting, Waiting, Observing, Settling, Kicking };
-
   static Demonstration load_demo(const std::string& path) {
     try {
       return load_demonstration(path);
@@ -166,10 +167,8 @@ class StarKick {
                                  o_.common.decision_ticks);
   }
 
-  double rod_x() const { return model_.rods[kRod].x_m; }
-  int figure() const { return model_.rods[kRod].first_figure + kFigureOnRod; }
-  double figure_nominal_y() const {
-    const sim2d::RodConfig& rc = model_.config.rods[kRod];
+  static double figure_nominal_y(const sim2d::TableModel& m) {
+    const sim2d::RodConfig& rc = m.config.rods[kRod];
     return (kFigureOnRod - (rc.figures - 1) / 2.0) * rc.spacing_m;
   }
   double draw_pass_speed() {
@@ -223,142 +222,48 @@ class StarKick {
                   " not finite; holding");
       return publish(m.tick(), control::RodCommand{});
     }
-    if (phase_ == Phase::Resetting) {
+    if (machine_.phase() == TrialMachine::Phase::Resetting) {
       // Hold until the simulator says the reset is in (TableReset sends it again meanwhile).
       std::string what;
-      if (!reset_.arrived(m, &t0_, &what)) {
+      double t0 = 0;
+      if (!reset_.arrived(m, &t0, &what)) {
         if (!what.empty()) service::log(name_, what);
         return publish(m.tick(), control::RodCommand{});
       }
-      phase_ = Phase::Waiting;
+      machine_.table_ready(t0);
+      events_.clear();
     }
     for (const sim2d::Event& e : service::events_of(m)) events_.push_back(e);
-    step(m, command);
+    if (machine_.phase() == TrialMachine::Phase::Idle || machine_.done()) {
+      reset_table(m);
+      return publish(m.tick(), control::RodCommand{});  // hold: nothing of the last trial runs on
+    }
+    const auto& rod = m.rods()[kRod];
+    command = machine_.step({m.time_s(), ball_estimate(m), rod.lateral().position(),
+                             rod.rotary().position(), &events_, m.ball().in_play(),
+                             m.ball().pinned_by()});
+    events_.clear();
+    if (machine_.done()) end_trial(m);
     publish(m.tick(), command);
   }
 
-  // One decision of the trial's state machine (mutex_ held).
-  void step(const msg::TableState& m, std::optional<control::RodCommand>& command) {
-    const double now = m.time_s();
-    const auto& rod = m.rods()[kRod];
-    switch (phase_) {
-      case Phase::Start:
-        return reset_table(m, command);
-      case Phase::Resetting:  // decide() waits for the reset
-      case Phase::Waiting: {
-        sample(m);
-        const BallEstimate e = ball_estimate(m);
-        if (e.valid &&
-            predict_x(e, now + config_.lock.prediction_dt_s) - rod_x() >= record_.x_w_m) {
-          control::RodCommand turn;
-          turn.mode = control::Mode::Primitives;
-          turn.rotary_primitives.steps = {{0.0, config_.lock.turn_power}};
-          turn.rotary_primitives.end_s = config_.lock.turn_time_s;
-          command = turn;
-          t_turn_ = now;
-          phase_ = Phase::Observing;
-        } else if (now - t0_ >= config_.lock.give_up_s) {
-          record_.lock = classify_lock_track(track_, t0_, config_.lock.classifier);
-          return end_lock(m, command);
-        }
-        return;
-      }
-      case Phase::Observing:
-        sample(m);
-        if (now - t_turn_ >= config_.lock.observe_s - 1e-9) {
-          record_.lock = classify_lock_track(track_, t_turn_, config_.lock.classifier);
-          record_.truly_pinned = m.ball().pinned_by() == figure();
-          end_lock(m, command);
-        }
-        return;
-      case Phase::Settling:
-        if (now - settle_from_ < config_.settle_s - 1e-9) return;
-        command = slide_.command();
-        kick_t0_ = now;
-        kick_lateral0_ = rod.lateral().position();
-        kick_angle0_ = rod.rotary().position();
-        next_feedback_s_ = now;
-        events_.clear();
-        phase_ = Phase::Kicking;
-        [[fallthrough]];
-      case Phase::Kicking: {
-        if (now <= kick_t0_ + demo_.t_s.back() + 1e-9 && now + 1e-9 >= next_feedback_s_) {
-          next_feedback_s_ += config_.feedback_period_s;
-          SlideKickFeedback& fb = record_.feedback;
-          fb.t_s.push_back(now - kick_t0_);
-          fb.lateral_m.push_back(rod.lateral().position() - kick_lateral0_);
-          fb.angle_rad.push_back(rod.rotary().position() - kick_angle0_);
-        }
-        for (const sim2d::Event& e : events_) {
-          if (e.type == sim2d::EventType::Goal && e.side == 0) record_.goal = true;
-          if (e.type == sim2d::EventType::Touch && e.rod == kRod && e.figure == kFigureOnRod &&
-              e.value >= config_.kicked_speed_mps)
-            record_.kicked = true;
-        }
-        events_.clear();
-        if (record_.goal || !m.ball().in_play() || now - kick_t0_ >= config_.evaluate_s - 1e-9)
-          end_slide_kick(m, command);
-        return;
-      }
-    }
-  }
-
-  void sample(const msg::TableState& m) {
-    const BallEstimate e = ball_estimate(m);
-    if (!e.valid) return;
-    track_.push_back({e.capture_time_s, e.x_m - rod_x(), m.rods()[kRod].rotary().position()});
-  }
-
-  // The next trial's set-up, as a sim_control reset with an ack of this tick, which the
-  // simulator applies before it steps.
-  void reset_table(const msg::TableState& m, std::optional<control::RodCommand>& command) {
-    if (phase_ == Phase::Start) {
-      record_ = TrialRecord{};
-      record_.trial = trial_ + 1;
-      record_.pass_speed_mps = speed_ = draw_pass_speed();
-      record_.a_w_rad = lock_.a_w();
-      record_.x_w_m = lock_.x_w();
-    }
-    track_.clear();
-    events_.clear();
+  // The next trial's set-up (TrialMachine::start), as a sim_control reset with an ack of this
+  // tick, which the simulator applies before it steps.
+  void reset_table(const msg::TableState& m) {
+    const TrialSetup t = machine_.start(trial_ + 1, draw_pass_speed());
     sim2d::TableState s = sim2d::initial_state(model_);
     for (int r = 0; r < sim2d::kRods; ++r) sim2d::place_rod(model_, s, r, 0.0, kRaised_rad);
-    sim2d::place_rod(model_, s, kRod, config_.rig.pass.y_m - figure_nominal_y(), record_.a_w_rad);
+    sim2d::place_rod(model_, s, kRod, t.rod_lateral_m, t.a_w_rad);
     sim2d::place_rod(model_, s, kAwayGoalie, config_.rig.goalie_lateral_m, 0.0);
-    sim2d::place_ball(s, config_.rig.pass.x_m, config_.rig.pass.y_m, speed_, 0.0);
+    sim2d::place_ball(s, t.ball_x_m, t.ball_y_m, t.speed_mps, t.vy_mps);
     reset_.send(service::reset_message(registration(), s, m.tick()), m.time_s());
-    phase_ = Phase::Resetting;
-    command = control::RodCommand{};  // hold: nothing of the last trial runs on
   }
 
-  void end_lock(const msg::TableState& m, std::optional<control::RodCommand>& command) {
-    if (o_.learn) lock_.update(record_.lock);
-    if (record_.lock.outcome != LockOutcome::Locked) return end_trial(m, command);
-    ++locks_;
-    settle_from_ = m.time_s();
-    phase_ = Phase::Settling;
-  }
-
-  void end_slide_kick(const msg::TableState& m, std::optional<control::RodCommand>& command) {
-    record_.slide_kick = true;
-    record_.kicked = record_.kicked || record_.goal;
-    record_.reward = record_.goal ? 1.0 : (record_.kicked ? 0.5 : 0.0);
-    goals_ += record_.goal;
-    const SlideKickFeedback& fb = record_.feedback;
-    if (fb.t_s.size() >= 2 && o_.learn) {
-      const SlideKickUpdate up = slide_.update(fb);
-      record_.d_lateral = up.d_lateral;
-      record_.d_angle = up.d_angle;
-    } else if (fb.t_s.size() >= 2) {
-      record_.d_lateral = similarity_d_a(fb.t_s, fb.lateral_m, demo_.t_s, demo_.lateral_m);
-      record_.d_angle = similarity_d_a(fb.t_s, fb.angle_rad, demo_.t_s, demo_.angle_rad);
-    }
-    end_trial(m, command);
-  }
-
-  void end_trial(const msg::TableState& m, std::optional<control::RodCommand>& command) {
+  void end_trial(const msg::TableState& m) {
+    const TrialRecord& r = machine_.record();
     ++trial_;
-    command = control::RodCommand{};
+    locks_ += r.lock.outcome == LockOutcome::Locked;
+    goals_ += r.goal;
     log_trial(m);
     if (!o_.state_file.empty()) {
       try {
@@ -367,7 +272,6 @@ class StarKick {
         service::log(name_, std::string("cannot save the learned state: ") + e.what());
       }
     }
-    phase_ = Phase::Start;
     if (o_.trials > 0 && trial_ - first_trial_ >= o_.trials) {
       done_ = true;
       service::log(name_, "done: " + std::to_string(o_.trials) + " trials");
@@ -376,7 +280,7 @@ class StarKick {
   }
 
   void log_trial(const msg::TableState& m) {
-    const TrialRecord& r = record_;
+    const TrialRecord& r = machine_.record();
     char line[512];
     std::snprintf(line, sizeof line,
                   "%d,%llu,%.4f,%.4f,%.6f,%.6f,%s,%.6f,%.6f,%d,%d,%.6f,%.4f,%d,%d,%.1f", r.trial,
@@ -420,13 +324,9 @@ class StarKick {
   service::SimControlWriter control_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
   service::TableReset reset_{control_writer_};
+  TrialMachine machine_;  // mutex_; holds lock_ and slide_
   std::mutex mutex_;
-  Phase phase_ = Phase::Start;
-  TrialRecord record_;
-  std::vector<LockTrackSample> track_;
-  std::vector<sim2d::Event> events_;
-  double speed_ = 0, t0_ = 0, t_turn_ = 0, settle_from_ = 0;
-  double kick_t0_ = 0, kick_lateral0_ = 0, kick_angle0_ = 0, next_feedback_s_ = 0;
+  std::vector<sim2d::Event> events_;  // since the last step
   double last_time_s_ = 0;
   bool stopped_ = false, done_ = false;
   std::optional<msg::BallEstimate> ball_;

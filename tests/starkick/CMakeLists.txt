@@ -3,6 +3,7 @@ add_executable(test_starkick
   test_slide_kick.cpp
   test_files.cpp
   test_experiment.cpp
+  test_trial.cpp
 )
 target_link_libraries(test_starkick PRIVATE foos_starkick GTest::gtest_main)
 gtest_discover_tests(test_starkick DISCOVERY_TIMEOUT 30)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "foos/starkick/trial.h"
+
 namespace foos::starkick {
 
 std::pair<double, double> initial_lock_guess(const sim2d::TableModel& m) {
@@ -33,73 +35,54 @@ Experiment::Experiment(const ExperimentConfig& config, const Demonstration& demo
       rig_(config.rig, seed),
       lock_(make_lock_learner(config, rig_, seed + 1, resume)),
       slide_(make_slide_learner(config, demo, resume)),
+      machine_(std::make_unique<TrialMachine>(config, config.rig.rod, config.rig.figure_on_rod,
+                                              rig_.figure(), rig_.rod_x_m(),
+                                              rig_.figure_nominal_y_m(), lock_, slide_)),
       rng_(seed * 7919 + 17 + config.pass_stream * 104729) {}
+
+Experiment::~Experiment() = default;
 
 LearnedState Experiment::learned() const {
   return {lock_.state(), slide_.state(), slide_.demonstration().description};
 }
 
 TrialRecord Experiment::run_trial() {
-  TrialRecord r;
-  r.trial = ++trials_;
-  r.pass_speed_mps = rig_.draw_pass_speed(rng_);
+  const double speed = rig_.draw_pass_speed(rng_);
   std::normal_distribution<double> vy(0.0, config_.rig.pass.vy_sigma_mps);
-  r.a_w_rad = lock_.a_w();
-  r.x_w_m = lock_.x_w();
-  const LockTrial lt = run_lock(rig_, config_.lock, r.a_w_rad, r.x_w_m, r.pass_speed_mps,
-                                config_.rig.pass.vy_sigma_mps > 0 ? vy(rng_) : 0.0);
-  r.lock = lt.feedback;
-  r.truly_pinned = lt.truly_pinned;
-  if (config_.learn) lock_.update(lt.feedback);
-  // A successful lock triggers the slide-kick (the paper: the two learners in one process).
-  if (lt.feedback.outcome == LockOutcome::Locked) run_slide_kick(r);
-  return r;
-}
-
-void Experiment::run_slide_kick(TrialRecord& r) {
-  rig_.run(config_.settle_s);
-  r.slide_kick = true;
-  const control::RodFeedback start = rig_.feedback();
-  const double t0 = start.time_s;
-  const control::CommandResult ok = rig_.command(slide_.command());
-  if (!ok.ok) throw std::logic_error("slide-kick command refused: " + ok.reason);
-  SlideKickFeedback& fb = r.feedback;
-  const double demo_end = slide_.demonstration().t_s.back();
-  double next_sample = t0;
-  const int figure = rig_.figure();
-  const int rod = rig_.config().rod;
-  bool scored = false, kicked = false;
-  const auto steps = static_cast<long>(std::lround(config_.evaluate_s / rig_.model().step_s));
-  for (long k = 0; k < steps; ++k) {
-    const double now = rig_.time_s();
-    if (now <= t0 + demo_end + 1e-9 && now + 1e-9 >= next_sample) {
-      next_sample += config_.feedback_period_s;
-      const control::RodFeedback f = rig_.feedback();
-      fb.t_s.push_back(now - t0);
-      fb.lateral_m.push_back(f.lateral_m - start.lateral_m);
-      fb.angle_rad.push_back(f.angle_rad - start.angle_rad);
-    }
-    for (const sim2d::Event& e : rig_.run(rig_.model().step_s)) {
-      if (e.type == sim2d::EventType::Goal && e.side == 0) scored = true;
-      if (e.type == sim2d::EventType::Touch && e.rod == rod &&
-          e.figure == rig_.config().figure_on_rod && e.value >= config_.kicked_speed_mps)
-        kicked = true;
-    }
-    (void)figure;
-    if (scored || !rig_.state().ball.in_play) break;
+  const double vy_mps = config_.rig.pass.vy_sigma_mps > 0 ? vy(rng_) : 0.0;
+  TrialMachine& m = *machine_;
+  const TrialSetup setup = m.start(++trials_, speed, vy_mps);
+  rig_.reset(setup.rod_lateral_m, setup.a_w_rad);
+  rig_.pass(setup.speed_mps, setup.vy_mps);
+  m.table_ready(rig_.time_s());
+  auto input = [&](const std::vector<sim2d::Event>* events) {
+    const sim2d::TableState& s = rig_.state();
+    const control::RodFeedback rod = rig_.feedback();
+    return TrialInput{rig_.time_s(),   rig_.sensor().estimate(rig_.time_s()),
+                      rod.lateral_m,   rod.angle_rad,
+                      events,          s.ball.in_play,
+                      s.ball.pinned_by};
+  };
+  // What the machine asks for while the trial is on (its closing hold is not sent: the next
+  // trial resets the rig).
+  auto send = [&](const std::optional<control::RodCommand>& c) {
+    if (!c || m.done()) return;
+    const control::CommandResult ok = rig_.command(*c);
+    if (!ok.ok) throw std::logic_error("trial command refused: " + ok.reason);
+  };
+  // The lock decides on the camera's frames (the rig's decision period) ...
+  rig_.run(config_.lock.give_up_s + config_.lock.observe_s + 1.0, [&] {
+    send(m.step(input(nullptr)));
+    return !m.lock_done();
+  });
+  // ... the settling and the slide-kick every physics step, seeing each step's events.
+  std::vector<sim2d::Event> events;
+  while (!m.done()) {
+    send(m.step(input(&events)));
+    if (m.done()) break;
+    events = rig_.run(rig_.model().step_s);
   }
-  r.goal = scored;
-  r.kicked = kicked || scored;
-  r.reward = scored ? 1.0 : (r.kicked ? 0.5 : 0.0);
-  if (config_.learn) {
-    const SlideKickUpdate up = slide_.update(fb);
-    r.d_lateral = up.d_lateral;
-    r.d_angle = up.d_angle;
-  } else {
-    const Demonstration& d = slide_.demonstration();
-    r.d_lateral = similarity_d_a(fb.t_s, fb.lateral_m, d.t_s, d.lateral_m);
-    r.d_angle = similarity_d_a(fb.t_s, fb.angle_rad, d.t_s, d.angle_rad);
-  }
+  return m.record();
 }
 
 RightLockParameters right_lock_parameters(TableRig& rig, const LockActionConfig& config,

@@ -3,6 +3,7 @@
 // reward 1 for a goal, 0.5 for a kick that missed, 0 otherwise.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <random>
 #include <vector>
@@ -47,12 +48,17 @@ struct LearnedState {
   std::string demonstration_description;
 };
 
+class TrialMachine;
+
 class Experiment {
  public:
   // seed: the table's mechanical errors, the passes and the sensor noise. `resume`: continue
   // from a saved session (same demonstration) instead of the initial guesses.
   Experiment(const ExperimentConfig& config, const Demonstration& demo, uint64_t seed,
              const std::optional<LearnedState>& resume = std::nullopt);
+  ~Experiment();
+  Experiment(const Experiment&) = delete;  // the trial machine holds the learners
+  Experiment& operator=(const Experiment&) = delete;
 
   TrialRecord run_trial();
   LearnedState learned() const;
@@ -61,12 +67,11 @@ class Experiment {
   const SlideKickLearner& slide_kick_learner() const { return slide_; }
 
  private:
-  void run_slide_kick(TrialRecord& record);
-
   ExperimentConfig config_;
   TableRig rig_;
   LockLearner lock_;
   SlideKickLearner slide_;
+  std::unique_ptr<TrialMachine> machine_;  // the one trial state machine (trial.h)
   std::mt19937_64 rng_;
   int trials_ = 0;
 };

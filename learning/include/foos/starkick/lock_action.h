@@ -3,6 +3,7 @@
 // the ball track around the turn and classify it.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "foos/starkick/lock.h"
@@ -25,6 +26,37 @@ struct LockTrial {
   double t_turn_s = 0;
   bool truly_pinned = false;  // ground truth, for the logs only: the learner never reads it
   std::vector<LockTrackSample> track;
+};
+
+// What the robot sees at one decision of a lock (and of a slide-kick, trial.h).
+struct LockInput {
+  double time_s = 0;
+  BallEstimate ball;         // invalid: none seen
+  double rod_angle_rad = 0;  // the active rod's encoder
+  int pinned_by = -1;        // ground truth, logged only (LockTrial::truly_pinned)
+};
+
+// The lock as a state machine without a table: started at (a_w, x_w) once the pass is on its
+// way, stepped with what the robot sees, it answers the turn command when the ball model's
+// prediction reaches x_w and classifies the track once the observation is over (or the ball
+// never came). The rig (run_lock), the in-process experiment and foos-starkick all run it.
+class LockMachine {
+ public:
+  explicit LockMachine(const LockActionConfig& config, double rod_x_m, int figure_index);
+  void start(double a_w_rad, double x_w_m, double time_s);
+  // The turn, on the step it is due; nothing otherwise.
+  std::optional<control::RodCommand> step(const LockInput& input);
+  bool done() const { return done_; }
+  const LockTrial& trial() const { return trial_; }
+
+ private:
+  void sample(const LockInput& in);
+  LockActionConfig config_;
+  double rod_x_m_;
+  int figure_;
+  double x_w_m_ = 0, t0_ = 0;
+  bool done_ = true;
+  LockTrial trial_;
 };
 
 // Resets the rig, passes a ball at speed_mps and runs the lock at (a_w, x_w). The rig is left in
