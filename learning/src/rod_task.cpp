@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -97,6 +98,21 @@ void RodTask::physics_step() {
 bool RodTask::ball_out_of_reach(int rod, double margin_m) const {
   const double dx = std::abs(state_.ball.x_m - model_.rods[rod].x_m);
   return !state_.ball.in_play || dx > model_.reach_x_m + margin_m;
+}
+
+bool RodTask::episode_over(const control::PlayerView& view,
+                           const std::vector<sim2d::Event>& events) const {
+  if (!view.ball.visible) return true;
+  for (const sim2d::Event& e : events)
+    if (e.type == sim2d::EventType::Stuck) return true;
+  double lo = 1e9, hi = -1e9;
+  for (control::Role r : roles_) {
+    const double x =
+        sim2d::side_sign(side_) * model_.config.rods[sim2d::rod_of(side_, r)].x_m;  // side frame
+    lo = std::min(lo, x), hi = std::max(hi, x);
+  }
+  const double margin = model_.reach_x_m + reach_margin_m();
+  return view.ball.x_m < lo - margin || view.ball.x_m > hi + margin;
 }
 
 bool RodTask::end_decision() {

@@ -69,7 +69,6 @@ class Agent {
         model_(service::load_model(o.common)),
         runner_(load_runner(o)),
         task_(make_task(o)),
-        geometry_(control::player_geometry(model_, side_)),
         roles_(task_->controlled_roles()),
         history_(task_->layout()),
         drops_(name_),
@@ -245,22 +244,13 @@ class Agent {
     command_writer_.write(out);
   }
 
-  // With --reset-episodes: the first decision, the ball out of play, stuck (at rest out of every
-  // figure's reach), behind the rearmost or beyond the foremost controlled rod's reach (a pass
-  // between the passer and the receiver is still on), or the episode's time up.
+  // With --reset-episodes: the first decision, the episode's time up, or the task's own end
+  // (Task::episode_over: for the rod tasks the ball out of play, stuck, or out of the
+  // controlled rods' reach along x).
   bool episode_over(const control::PlayerView& view, const msg::TableState& m) const {
     if (!episode_started_) return true;
-    if (!view.ball.visible) return true;
     if (m.time_s() - episode_start_s_ >= o_.episode_s - 1e-9) return true;
-    for (const msg::SimEvent& e : m.events())
-      if (e.type() == static_cast<uint8_t>(sim2d::EventType::Stuck)) return true;
-    double lo = 1e9, hi = -1e9;
-    for (control::Role r : roles_) {
-      const double x = geometry_.own[static_cast<int>(r)].x_m;
-      lo = std::min(lo, x), hi = std::max(hi, x);
-    }
-    const double margin = model_.reach_x_m + 0.01;
-    return view.ball.x_m < lo - margin || view.ball.x_m > hi + margin;
+    return task_->episode_over(view, service::events_of(m));
   }
 
   // The task's episode start for the next seed, as a sim_control reset; decisions hold until
@@ -306,7 +296,6 @@ class Agent {
   sim2d::TableModel model_;
   learning::PolicyRunner runner_;
   std::unique_ptr<learning::Task> task_;
-  control::PlayerGeometry geometry_;
   std::vector<control::Role> roles_;
   learning::PositionHistory history_;
   std::vector<float> extra_, obs_;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "foos/control/players.h"
 #include "foos/learning/task.h"
 #include "foos/sim2d/frames.h"
 
@@ -63,6 +64,36 @@ TEST(TickTack, TheEpisodeEndsWhenTheBallLeavesTheRodsReach) {
   EXPECT_TRUE(r.terminal);
   // 2 m/s leaves the reach (about 0.05 m beyond 0.03 m) within two decision steps.
   EXPECT_LE(steps, 2);
+}
+
+// foos-agent ends its episodes over DDS with the task's episode_over on the view: it must
+// agree with the in-process terminal rule at the end of every decision, on both sides.
+TEST(TickTack, TheViewsEpisodeEndAgreesWithTheInProcessOne) {
+  for (int side : {0, 1}) {
+    TickTackTask::Config c;
+    c.side = side;
+    TickTackTask task(model(), c);
+    uint64_t rng = 99;
+    int terminals = 0, decisions = 0;
+    for (uint64_t episode = 0; episode < 20; ++episode) {
+      task.reset(episode);
+      StepResult r;
+      while (!r.terminal && !r.truncated) {
+        rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+        r = task.step({{static_cast<int>((rng >> 33) % 3), static_cast<int>((rng >> 40) % 3)}, {}});
+        ++decisions;
+        const bool over = task.episode_over(control::view_of(model(), task.state(), side), {});
+        ASSERT_EQ(over, r.terminal) << "side " << side << ", episode " << episode;
+        terminals += r.terminal;
+      }
+    }
+    EXPECT_GT(terminals, 10) << side;
+    EXPECT_GT(decisions, terminals) << side;
+  }
+  TickTackTask task(model(), {});
+  task.reset(1);
+  const std::vector<sim2d::Event> stuck{{sim2d::EventType::Stuck, 0.0}};
+  EXPECT_TRUE(task.episode_over(control::view_of(model(), task.state(), 0), stuck));
 }
 
 TEST(TickTack, TheStepLimitTruncates) {

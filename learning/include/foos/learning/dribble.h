@@ -35,6 +35,7 @@ class DribbleTask : public RodTask {
   DribbleTask(const sim2d::TableModel& model, const Config& config);
 
   std::string name() const override { return "dribble"; }
+  double reach_margin_m() const override { return config_.reach_margin_m; }
   std::vector<float> extra_inputs() const override;
   int lessons() const override { return kLessons; }
   void set_lesson(int lesson) override;

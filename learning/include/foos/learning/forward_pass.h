@@ -79,6 +79,7 @@ class ForwardPassTask : public RodTask {
   ForwardPassTask(const sim2d::TableModel& model, const Config& config);
 
   std::string name() const override { return "forward_pass"; }
+  double reach_margin_m() const override { return config_.reach_margin_m; }
   // Lessons (paper 5.2, its 1-5): 0 no opponent (its figures raised horizontal), 1 a stationary
   // opponent with a figure in the way of the straight pass, 2 a stationary opponent at a random
   // position and angle, 3 the oscillating opponent, 4 Config::opponent.

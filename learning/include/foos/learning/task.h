@@ -50,6 +50,14 @@ class Task {
   virtual std::vector<float> extra_inputs() const { return {}; }
   // Decisions after which an episode is truncated (0: none).
   virtual int max_decisions() const { return 0; }
+  // Whether an episode played on a table the task does not own (foos-agent on DDS) is over,
+  // from what an agent sees: its side-frame view and the table's events since its last
+  // decision. The step limit (max_decisions) is the caller's to count.
+  // By default: once no ball is in play.
+  virtual bool episode_over(const control::PlayerView& view,
+                            const std::vector<sim2d::Event>& /*events*/) const {
+    return !view.ball.visible;
+  }
 
   // Curriculum (paper 001, 4.4): lessons 0 .. lessons()-1; set_lesson takes effect at the next
   // reset(). Tasks without lessons have one.
@@ -80,6 +88,12 @@ class RodTask : public Task {
   ObservationLayout layout() const override { return history_.layout(); }
   std::vector<control::Role> controlled_roles() const override { return roles_; }
   int max_decisions() const override { return max_steps_; }
+  // The ball out of play, stuck (at rest out of every figure's reach), or along x behind the
+  // rearmost or beyond the foremost controlled rod by more than the model's reach plus
+  // reach_margin_m(): the terminal rule of decide_on_rod, seen from the view.
+  bool episode_over(const control::PlayerView& view,
+                    const std::vector<sim2d::Event>& events) const override;
+  virtual double reach_margin_m() const { return 0.01; }
   // The layout's frames, then extra_inputs().
   void observe(float* out) const override;
   const sim2d::TableState& state() const override { return state_; }
@@ -183,6 +197,7 @@ class TickTackTask : public RodTask {
   TickTackTask(const sim2d::TableModel& model, const Config& config);
 
   std::string name() const override { return "tick_tack"; }
+  double reach_margin_m() const override { return config_.reach_margin_m; }
   std::vector<std::string> metric_names() const override { return {"tick_tacks"}; }
   std::vector<double> metrics() const override { return {static_cast<double>(tick_tacks_)}; }
   void reset(uint64_t seed) override;
