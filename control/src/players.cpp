@@ -48,26 +48,41 @@ PlayerGeometry player_geometry(const sim2d::TableModel& m, int side) {
   return g;
 }
 
-PlayerView view_of(const sim2d::TableModel& /*model*/, const sim2d::TableState& state, int side) {
+BallEstimate ball_in_side_frame(bool visible, double x_m, double y_m, double vx_mps, double vy_mps,
+                                int side) {
+  if (!visible) return {};
+  const sim2d::Vec2 p = sim2d::to_side_frame(side, {x_m, y_m});
+  const sim2d::Vec2 vel = sim2d::to_side_frame(side, {vx_mps, vy_mps});
+  return {true, p.x, p.y, vel.x, vel.y};
+}
+
+PlayerView view_of(const TableReading& t, int side) {
   PlayerView v;
-  v.time_s = state.time_s;
-  const sim2d::BallState& b = state.ball;
-  v.ball.visible = b.in_play;
-  if (b.in_play) {
-    const sim2d::Vec2 p = sim2d::to_side_frame(side, {b.x_m, b.y_m});
-    const sim2d::Vec2 vel = sim2d::to_side_frame(side, {b.vx_mps, b.vy_mps});
-    v.ball = {true, p.x, p.y, vel.x, vel.y};
-  }
+  v.time_s = t.time_s;
+  v.ball = ball_in_side_frame(t.ball_in_play, t.ball_x_m, t.ball_y_m, t.ball_vx_mps, t.ball_vy_mps,
+                              side);
   for (int role = 0; role < kRodsPerSide; ++role) {
     for (int which = 0; which < 2; ++which) {
-      const sim2d::RodState& r =
-          state.rods[rod_of(which == 0 ? side : 1 - side, static_cast<Role>(role))];
+      const int rod = rod_of(which == 0 ? side : 1 - side, static_cast<Role>(role));
       RodView& out = which == 0 ? v.own[role] : v.opponent[role];
-      out.lateral_m = rod_value_to_side_frame(side, r.lateral.position);
-      out.angle_rad = rod_value_to_side_frame(side, r.rotary.position);
+      out.lateral_m = rod_value_to_side_frame(side, t.lateral_m[rod]);
+      out.angle_rad = rod_value_to_side_frame(side, t.angle_rad[rod]);
     }
   }
   return v;
+}
+
+PlayerView view_of(const sim2d::TableModel& /*model*/, const sim2d::TableState& state, int side) {
+  TableReading t;
+  t.time_s = state.time_s;
+  const sim2d::BallState& b = state.ball;
+  t.ball_in_play = b.in_play;
+  t.ball_x_m = b.x_m, t.ball_y_m = b.y_m, t.ball_vx_mps = b.vx_mps, t.ball_vy_mps = b.vy_mps;
+  for (int r = 0; r < sim2d::kRods; ++r) {
+    t.lateral_m[r] = state.rods[r].lateral.position;
+    t.angle_rad[r] = state.rods[r].rotary.position;
+  }
+  return view_of(t, side);
 }
 
 RodCommand target_command(double lateral_fraction, double angle_rad) {

@@ -194,12 +194,11 @@ class Agent {
       fresh_history_ = true;  // frames around a bad one do not make a history
       return publish(m.tick(), commands);
     }
-    sim2d::TableState state = service::from_msg(model_, m);
     const msg::BallEstimate* ball = input_.seen_ball();
     if (ball && !(std::isfinite(ball->x_m()) && std::isfinite(ball->y_m())))
       ball = nullptr;  // an estimate without a place is no ball
-    input_.use_ball(state, ball);
-    const control::PlayerView view = control::view_of(model_, state, side_);
+    control::PlayerView view = service::view_of(m, side_);
+    input_.use_ball(view, ball, side_);
     if (o_.reset_episodes && reset_.pending()) {
       // Hold until the simulator says the reset is in (TableReset sends it again meanwhile).
       std::string what;

@@ -92,9 +92,9 @@ class Opponent {
  private:
   // mutex_ held.
   void decide(const msg::TableState& m) {
-    sim2d::TableState state = service::from_msg(model_, m);
-    input_.use_ball(state, input_.seen_ball());
-    const auto commands = player_->decide(control::view_of(model_, state, side_));
+    control::PlayerView view = service::view_of(m, side_);
+    input_.use_ball(view, input_.seen_ball(), side_);
+    const auto commands = player_->decide(view);
     msg::RodCommands out;
     out.table_id(o_.common.table_id);
     out.agent_id(name_);

@@ -194,14 +194,14 @@ class StarKick {
         drops_.drop("foos/ball estimate not finite");
         return e;
       }
-      e.valid = true;
+      e.visible = true;
       e.capture_time_s = ball_->estimate_time_s();
       e.x_m = ball_->x_m(), e.y_m = ball_->y_m();
       e.vx_mps = ball_->vx_mps(), e.vy_mps = ball_->vy_mps();
       return e;
     }
     if (!m.ball().in_play()) return e;
-    e.valid = true;
+    e.visible = true;
     e.capture_time_s = m.time_s();
     e.x_m = m.ball().x_m(), e.y_m = m.ball().y_m();
     e.vx_mps = m.ball().vx_mps(), e.vy_mps = m.ball().vy_mps();

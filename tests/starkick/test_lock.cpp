@@ -130,7 +130,7 @@ TEST(LockInitialGuess, FromFigureAndBallGeometry) {
 
 TEST(BallModel, PredictsAtConstantSpeed) {
   BallEstimate e;
-  e.valid = true;
+  e.visible = true;
   e.capture_time_s = 1.0;
   e.x_m = 0.1;
   e.vx_mps = 0.5;
@@ -144,7 +144,7 @@ TEST(BallModel, SensorEstimateFollowsARollingBallWithinNoise) {
   rig.pass(0.6, 0);
   rig.run(0.2);
   const BallEstimate e = rig.sensor().estimate(rig.time_s());
-  ASSERT_TRUE(e.valid);
+  ASSERT_TRUE(e.visible);
   // The estimate is latency_s old; projected to now it lands on the true ball within 3 mm.
   EXPECT_NEAR(predict_x(e, rig.time_s()), rig.state().ball.x_m, 0.003);
   EXPECT_NEAR(e.vx_mps, rig.state().ball.vx_mps, 0.05);

@@ -20,7 +20,7 @@ class Trial : public ::testing::Test {
 
   // A ball rolling at v along +x, seen with no delay.
   static BallEstimate ball_at(double t, double x0, double v) {
-    return {true, t, x0 + v * t, 0.0, v, 0.0};
+    return {true, x0 + v * t, 0.0, v, 0.0, t};
   }
 };
 
@@ -66,7 +66,7 @@ TEST_F(Trial, ALockedBallIsSlideKickedAfterTheSettleTimeAndAGoalEndsIt) {
   for (; machine.phase() == TrialMachine::Phase::Locking; t += 0.005) {
     const double x = std::min(-0.075 + 0.6 * t, kRodX + 0.045);
     machine.step(
-        {t, {true, t, x, 0.0, x < kRodX + 0.045 ? 0.6 : 0.0, 0.0}, 0.0, 1.0, nullptr, true, 10});
+        {t, {true, x, 0.0, x < kRodX + 0.045 ? 0.6 : 0.0, 0.0, t}, 0.0, 1.0, nullptr, true, 10});
   }
   ASSERT_EQ(machine.record().lock.outcome, LockOutcome::Locked);
   EXPECT_TRUE(machine.record().truly_pinned);

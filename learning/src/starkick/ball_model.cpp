@@ -46,7 +46,7 @@ BallEstimate BallSensor::estimate(double /*now_s*/) const {
   BallEstimate e;
   if (!tracker_.initialised()) return e;
   const vision::BallEstimateV v = tracker_.estimate();
-  e.valid = !v.lost || v.detected;
+  e.visible = !v.lost || v.detected;
   e.capture_time_s = v.capture_time_s;
   e.x_m = v.state[0];
   e.y_m = v.state[1];

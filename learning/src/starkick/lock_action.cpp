@@ -19,7 +19,7 @@ void LockMachine::start(double /*a_w_rad*/, double x_w_m, double time_s) {
 }
 
 void LockMachine::sample(const LockInput& in) {
-  if (!in.ball.valid) return;
+  if (!in.ball.visible) return;
   trial_.track.push_back({in.ball.capture_time_s, in.ball.x_m - rod_x_m_, in.rod_angle_rad});
 }
 
@@ -33,7 +33,7 @@ std::optional<control::RodCommand> LockMachine::step(const LockInput& in) {
       return std::nullopt;
     }
     sample(in);
-    if (!in.ball.valid || predict_x(in.ball, now + config_.prediction_dt_s) - rod_x_m_ < x_w_m_)
+    if (!in.ball.visible || predict_x(in.ball, now + config_.prediction_dt_s) - rod_x_m_ < x_w_m_)
       return std::nullopt;
     control::RodCommand turn;
     turn.mode = control::Mode::Primitives;

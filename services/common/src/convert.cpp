@@ -121,6 +121,19 @@ std::optional<control::SideMotors> decode_motors(const msg::MotorCommand& m, std
   return out;
 }
 
+control::PlayerView view_of(const msg::TableState& m, int side) {
+  control::TableReading t;
+  t.time_s = m.time_s();
+  t.ball_in_play = m.ball().in_play();
+  t.ball_x_m = m.ball().x_m(), t.ball_y_m = m.ball().y_m();
+  t.ball_vx_mps = m.ball().vx_mps(), t.ball_vy_mps = m.ball().vy_mps();
+  for (int r = 0; r < sim2d::kRods; ++r) {
+    t.lateral_m[r] = m.rods()[r].lateral().position();
+    t.angle_rad[r] = m.rods()[r].rotary().position();
+  }
+  return control::view_of(t, side);
+}
+
 sim2d::TableState from_msg(const sim2d::TableModel& model, const msg::TableState& m) {
   sim2d::TableState s = sim2d::initial_state(model);
   s.time_s = m.time_s();

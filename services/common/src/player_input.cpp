@@ -85,19 +85,13 @@ void PlayerInput::decide_waiting() {
   decide_(m);
 }
 
-void PlayerInput::use_ball(sim2d::TableState& state, const msg::BallEstimate* seen) const {
+void PlayerInput::use_ball(control::PlayerView& view, const msg::BallEstimate* seen,
+                           int side) const {
   if (!vision_) return;
   // Only the ball changes: the players' code is the same on truth and on vision.
-  if (seen) {
-    state.ball.x_m = seen->x_m();
-    state.ball.y_m = seen->y_m();
-    state.ball.vx_mps = seen->vx_mps();
-    state.ball.vy_mps = seen->vy_mps();
-    state.ball.in_play = true;
-    state.ball.pinned_by = -1;  // a camera does not tell who holds it
-  } else {
-    state.ball.in_play = false;  // not seen: as if there were no ball
-  }
+  view.ball = seen ? control::ball_in_side_frame(true, seen->x_m(), seen->y_m(), seen->vx_mps(),
+                                                 seen->vy_mps(), side)
+                   : control::BallEstimate{};
 }
 
 std::string PlayerInput::waits_timed_out() const {

@@ -49,10 +49,14 @@ struct PlayerGeometry {
 // The table seen from `side`.
 PlayerGeometry player_geometry(const sim2d::TableModel& model, int side);
 
+// The one ball estimate of the project: what a player sees (side frame, in PlayerView), what
+// Star-Kick's ball model predicts from (table frame) and what the vision service publishes on
+// foos/ball; vision's tracker adds its covariance (vision::BallEstimateV).
 struct BallEstimate {
   bool visible = false;  // false: no ball in play (or the tracker lost it)
   double x_m = 0, y_m = 0;
   double vx_mps = 0, vy_mps = 0;
+  double capture_time_s = 0;  // of the newest detection used (table clock); the truth's: now
 };
 
 struct RodView {
@@ -70,8 +74,21 @@ struct PlayerView {
   std::array<RodView, kRodsPerSide> opponent;  // the opponent's rods by their role
 };
 
+// What a table shows at one instant, table frame: the ball (if in play) and every rod's
+// encoders; the same whether it comes from the simulator's state or from foos/table_state.
+struct TableReading {
+  double time_s = 0;
+  bool ball_in_play = false;
+  double ball_x_m = 0, ball_y_m = 0, ball_vx_mps = 0, ball_vy_mps = 0;
+  std::array<double, sim2d::kRods> lateral_m{}, angle_rad{};
+};
+// The one conversion to a side's view.
+PlayerView view_of(const TableReading& reading, int side);
 // Ground truth: the ball as the simulator has it, the rods' encoders.
 PlayerView view_of(const sim2d::TableModel& model, const sim2d::TableState& state, int side);
+// A ball estimate in the table frame (a camera's) as `side` sees it; `visible` false: no ball.
+BallEstimate ball_in_side_frame(bool visible, double x_m, double y_m, double vx_mps, double vy_mps,
+                                int side);
 
 // A target-mode command: lateral in [-1, 1] of the travel, angle in rad (side frame).
 RodCommand target_command(double lateral_fraction, double angle_rad);

@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "foos/control/players.h"
 #include "foos/sim2d/table_state.h"
 #include "foos/vision/tracker.h"
 
@@ -16,11 +17,8 @@ struct BallSensorConfig {
 };
 
 // What the robot's ball model says at one time.
-struct BallEstimate {
-  bool valid = false;
-  double capture_time_s = 0;  // the latest detection used
-  double x_m = 0, y_m = 0, vx_mps = 0, vy_mps = 0;
-};
+// The project's ball estimate (control/players.h), in the table frame here.
+using BallEstimate = control::BallEstimate;
 
 // x predicted dt_s after the estimate's capture: the paper's ball model (constant speed).
 double predict_x(const BallEstimate& e, double at_time_s);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "foos/control/players.h"
 #include "foos/control/rod_command.h"
 #include "foos/control/side_controller.h"
 #include "foos/lockstep/roster.h"
@@ -30,8 +31,10 @@ control::TableFeedback feedback_of(const msg::RodFeedback& m);
 msg::MotorCommand motor_msg(const std::string& table_id, int side, uint64_t tick,
                             const control::SideMotors& motors);
 std::optional<control::SideMotors> decode_motors(const msg::MotorCommand& m, std::string* error);
-// Topic -> a simulator state good for viewing, rendering and players (ball, rods, score,
-// time); the latency queue and bookkeeping of the real state are not on the topic.
+// Topic -> a side's view (ground truth: the table's own ball), as view_of gives in process.
+control::PlayerView view_of(const msg::TableState& m, int side);
+// Topic -> a simulator state good for viewing, rendering and the referee's rules (ball, rods,
+// score, time); the latency queue and bookkeeping of the real state are not on the topic.
 sim2d::TableState from_msg(const sim2d::TableModel& model, const msg::TableState& m);
 std::vector<sim2d::Event> events_of(const msg::TableState& m);
 

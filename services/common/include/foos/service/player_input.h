@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "foos/bus/bus.h"
+#include "foos/control/players.h"
 #include "foos/service/service.h"
 #include "foos/sim2d/table_state.h"
 
@@ -52,10 +53,9 @@ class PlayerInput {
   const msg::BallEstimate* seen_ball() const {
     return vision_ && ball_ && !ball_->lost() ? &*ball_ : nullptr;
   }
-  // With vision, the ball of `state` replaced by `seen` (in play, held by nobody: a camera does
-  // not tell who holds it), or out of play when there is none: as if there were no ball. With
-  // truth `state` is left as it is.
-  void use_ball(sim2d::TableState& state, const msg::BallEstimate* seen) const;
+  // With vision, the ball of `view` (side `side`'s) replaced by `seen`, or no ball when there is
+  // none. With truth `view` is left as it is.
+  void use_ball(control::PlayerView& view, const msg::BallEstimate* seen, int side) const;
 
   // For the last log line: ", N without their tick's ball estimate" with vision, else empty.
   std::string waits_timed_out() const;
