@@ -181,9 +181,13 @@ std::vector<double> Table::numbers(const std::string& column) const {
   return out;
 }
 
-void lines(const std::string& png, const std::vector<Series>& series, const Axes& axes,
-           int smooth) {
+namespace {
+
+cv::Mat lines_image(const std::vector<Series>& series, const Axes& axes, int smooth) {
   check(series);
+  for (const Series& s : series)
+    if (!s.spread.empty() && s.spread.size() != s.y.size())
+      throw std::runtime_error("plot: series \"" + s.label + "\" has a spread of another size");
   std::vector<Series> drawn = series;
   if (smooth > 1)
     for (Series& s : drawn) {
@@ -199,23 +203,55 @@ void lines(const std::string& png, const std::vector<Series>& series, const Axes
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = 0, y1 = -x0;
   for (const Series& s : drawn)
     for (size_t i = 0; i < s.x.size(); ++i) {
+      const double band = s.spread.empty() ? 0 : s.spread[i];
       x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]);
-      y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
+      y0 = std::min(y0, s.y[i] - band), y1 = std::max(y1, s.y[i] + band);
     }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1, y1 = 1;
-  Frame f(axes, x0, x1, y0, y1 + 0.05 * (y1 - y0));
+  y1 += 0.05 * (y1 - y0);
+  if (axes.y_min) y0 = *axes.y_min;
+  if (axes.y_max) y1 = *axes.y_max;
+  Frame f(axes, x0, x1, y0, y1);
   f.draw_axes(axes);
+  auto at = [&](double x, double y) { return cv::Point(f.px(x), f.py(std::clamp(y, y0, y1))); };
   std::vector<std::string> labels;
   for (size_t k = 0; k < drawn.size(); ++k) {
     const Series& s = drawn[k];
-    for (size_t i = 1; i < s.x.size(); ++i)
-      cv::line(f.img, {f.px(s.x[i - 1]), f.py(s.y[i - 1])}, {f.px(s.x[i]), f.py(s.y[i])}, colour(k),
-               2, cv::LINE_AA);
-    if (s.x.size() == 1) cv::circle(f.img, {f.px(s.x[0]), f.py(s.y[0])}, 3, colour(k), -1);
+    if (!s.spread.empty() && !s.x.empty()) {
+      cv::Mat band = f.img.clone();
+      std::vector<cv::Point> poly;
+      for (size_t i = 0; i < s.x.size(); ++i) poly.push_back(at(s.x[i], s.y[i] + s.spread[i]));
+      for (size_t i = s.x.size(); i-- > 0;) poly.push_back(at(s.x[i], s.y[i] - s.spread[i]));
+      cv::fillPoly(band, std::vector<std::vector<cv::Point>>{poly}, colour(k));
+      cv::addWeighted(band, 0.18, f.img, 0.82, 0, f.img);
+    }
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      if (s.dotted || s.x.size() == 1)
+        cv::circle(f.img, at(s.x[i], s.y[i]), s.dotted ? 2 : 3, colour(k), -1, cv::LINE_AA);
+      else if (i > 0)
+        cv::line(f.img, at(s.x[i - 1], s.y[i - 1]), at(s.x[i], s.y[i]), colour(k), 2, cv::LINE_AA);
+    }
     labels.push_back(s.label);
   }
   f.legend(labels);
-  f.save(png);
+  return f.img;
+}
+
+}  // namespace
+
+void lines(const std::string& png, const std::vector<Series>& series, const Axes& axes,
+           int smooth) {
+  const cv::Mat img = lines_image(series, axes, smooth);
+  if (!cv::imwrite(png, img)) throw std::runtime_error(png + ": cannot write the PNG");
+}
+
+void stacked_lines(const std::string& png, const std::vector<Chart>& charts) {
+  if (charts.empty()) throw std::runtime_error("plot: no chart");
+  std::vector<cv::Mat> images;
+  for (const Chart& c : charts) images.push_back(lines_image(c.series, c.axes, c.smooth));
+  cv::Mat img;
+  cv::vconcat(images, img);
+  if (!cv::imwrite(png, img)) throw std::runtime_error(png + ": cannot write the PNG");
 }
 
 void distribution(const std::string& png, const std::vector<Series>& series, const Axes& axes,

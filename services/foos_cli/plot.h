@@ -1,9 +1,11 @@
-// Plots for results pages, drawn with OpenCV (no plotting package on the machine): line charts
-// of training logs, distributions of per-episode numbers and grouped bars, each with axes, ticks,
-// labels and a legend, written as PNG.
+// The project's one plotter, for results pages, drawn with OpenCV (no plotting package on the
+// machine): line charts (training logs, Star-Kick's figures, with a +- band and dotted series),
+// distributions of per-episode numbers and grouped bars, each with axes, ticks, labels and a
+// legend, written as PNG. `foos plot`, `foos train` and `foos starkick` all draw with it.
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,16 +26,26 @@ Table read_csv(const std::string& path);  // throws std::runtime_error naming th
 struct Series {
   std::string label;
   std::vector<double> x, y;
+  std::vector<double> spread;  // lines(): a band y +- spread (empty: none)
+  bool dotted = false;         // lines(): dots at the points instead of a line
 };
 
 struct Axes {
   std::string title, xlabel, ylabel;
   int width = 900, height = 540;
+  std::optional<double> y_min, y_max;  // lines(): a fixed y range (else from the data)
 };
 
 // Lines over x; `smooth` > 1 draws the trailing moving average of that many points.
 void lines(const std::string& png, const std::vector<Series>& series, const Axes& axes,
            int smooth = 1);
+// Several line charts stacked top to bottom in one PNG.
+struct Chart {
+  std::vector<Series> series;
+  Axes axes;
+  int smooth = 1;
+};
+void stacked_lines(const std::string& png, const std::vector<Chart>& charts);
 // The distribution of each series' y values: a histogram per series with integer-friendly bins
 // (`bin` wide, 0 = automatic), side by side, with the mean and the maximum in the legend.
 void distribution(const std::string& png, const std::vector<Series>& series, const Axes& axes,

@@ -10,10 +10,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "foos/starkick/files.h"
+#include "plot.h"
 
 namespace foos::cli {
 
@@ -32,72 +31,12 @@ struct StarKickOptions {
   int evaluate = 100;  // trials at fixed parameters after each session (0: none)
 };
 
-struct Series {
-  std::string label;
-  cv::Scalar colour;
-  std::vector<double> x, mean, spread;  // spread: +- one standard deviation, may be empty
-  bool dotted = false;
-};
+using plot::Series;
 
-void plot(const std::string& path, const std::string& title, const std::string& x_label,
-          const std::vector<Series>& series, double y_min, double y_max) {
-  const int w = 900, h = 500, ml = 70, mr = 20, mt = 50, mb = 50;
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  double x0 = 1e9, x1 = -1e9;
-  for (const Series& s : series)
-    for (double x : s.x) x0 = std::min(x0, x), x1 = std::max(x1, x);
-  if (!(x1 > x0)) x1 = x0 + 1;
-  auto px = [&](double x, double y) {
-    y = std::clamp(y, y_min, y_max);
-    return cv::Point(ml + static_cast<int>((w - ml - mr) * (x - x0) / (x1 - x0)),
-                     h - mb - static_cast<int>((h - mt - mb) * (y - y_min) / (y_max - y_min)));
-  };
-  for (int i = 0; i <= 4; ++i) {
-    const double y = y_min + (y_max - y_min) * i / 4;
-    cv::line(img, px(x0, y), px(x1, y), cv::Scalar(225, 225, 225), 1);
-    char t[32];
-    std::snprintf(t, sizeof t, "%.2f", y);
-    cv::putText(img, t, px(x0, y) + cv::Point(-60, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  for (int i = 0; i <= 5; ++i) {
-    const double x = x0 + (x1 - x0) * i / 5;
-    char t[32];
-    std::snprintf(t, sizeof t, "%.3g", x);
-    cv::putText(img, t, px(x, y_min) + cv::Point(-10, 20), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  cv::rectangle(img, px(x0, y_min), px(x1, y_max), cv::Scalar(0, 0, 0), 1);
-  for (const Series& s : series) {
-    if (!s.spread.empty()) {
-      cv::Mat band = img.clone();
-      std::vector<cv::Point> poly;
-      for (size_t i = 0; i < s.x.size(); ++i) poly.push_back(px(s.x[i], s.mean[i] + s.spread[i]));
-      for (size_t i = s.x.size(); i-- > 0;) poly.push_back(px(s.x[i], s.mean[i] - s.spread[i]));
-      cv::fillPoly(band, std::vector<std::vector<cv::Point>>{poly}, s.colour);
-      cv::addWeighted(band, 0.18, img, 0.82, 0, img);
-    }
-    for (size_t i = 1; i < s.x.size(); ++i) {
-      if (s.dotted) {
-        cv::circle(img, px(s.x[i], s.mean[i]), 2, s.colour, -1, cv::LINE_AA);
-      } else {
-        cv::line(img, px(s.x[i - 1], s.mean[i - 1]), px(s.x[i], s.mean[i]), s.colour, 2,
-                 cv::LINE_AA);
-      }
-    }
-  }
-  cv::putText(img, title, {ml, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  cv::putText(img, x_label, {w / 2 - 60, h - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  int ly = mt + 20;
-  for (const Series& s : series) {
-    cv::line(img, {w - 260, ly - 4}, {w - 230, ly - 4}, s.colour, 2);
-    cv::putText(img, s.label, {w - 222, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
-    ly += 20;
-  }
-  if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write the plot");
+// A line chart of the figures (plot.h), y fixed to [y_min, y_max].
+void chart(const std::string& path, const std::string& title, const std::string& x_label,
+           const std::vector<Series>& series, double y_min, double y_max) {
+  plot::lines(path, series, {.title = title, .xlabel = x_label, .y_min = y_min, .y_max = y_max});
 }
 
 // Mean of v[i - half .. i + half] clipped to the range (the paper's 9-trial smoothing: half 4).
@@ -122,14 +61,14 @@ void mean_sd(const std::vector<std::vector<double>>& rows, size_t i, double& mea
   sd = n > 1 ? std::sqrt(std::max(0.0, (ss - n * mean * mean) / (n - 1))) : 0;
 }
 
-Series across(const std::string& label, cv::Scalar colour,
-              const std::vector<std::vector<double>>& rows, size_t length, double x_first = 1) {
-  Series s{label, colour, {}, {}, {}};
+Series across(const std::string& label, const std::vector<std::vector<double>>& rows, size_t length,
+              double x_first = 1) {
+  Series s{label, {}, {}};
   for (size_t i = 0; i < length; ++i) {
     double m, sd;
     mean_sd(rows, i, m, sd);
     s.x.push_back(x_first + i);
-    s.mean.push_back(m);
+    s.y.push_back(m);
     s.spread.push_back(sd);
   }
   return s;
@@ -262,14 +201,14 @@ int run_starkick(const StarKickOptions& o) {
         << ',' << l10s << '\n';
   }
   const size_t n = static_cast<size_t>(o.trials);
-  plot(o.out + "/starkick_reward.png",
-       "Fig. 9: reward per trial, smoothed over 9 trials (mean +- sd over " +
-           std::to_string(o.seeds) + " seeds)",
-       "trial", {across("reward (9-trial mean)", cv::Scalar(200, 80, 0), rew9, n)}, 0, 1);
-  plot(
+  chart(o.out + "/starkick_reward.png",
+        "Fig. 9: reward per trial, smoothed over 9 trials (mean +- sd over " +
+            std::to_string(o.seeds) + " seeds)",
+        "trial", {across("reward (9-trial mean)", rew9, n)}, 0, 1);
+  chart(
       o.out + "/starkick_lock_rate.png",
       "Fig. 10: lock rate, 11-trial window (mean +- sd over " + std::to_string(o.seeds) + " seeds)",
-      "trial", {across("lock rate", cv::Scalar(0, 140, 0), lock10, n)}, 0, 1);
+      "trial", {across("lock rate", lock10, n)}, 0, 1);
   // Fig. 11: d_a over slide-kick trials, averaged over 10 trials as the paper does.
   size_t kicks = 1000000;
   for (const auto& d : d_lat) kicks = std::min(kicks, d.size());
@@ -282,18 +221,18 @@ int run_starkick(const StarKickOptions& o) {
       for (double v : d) dl_max = std::max(dl_max, v);
     for (const auto& d : da10)
       for (double v : d) da_max = std::max(da_max, v);
-    Series sl = across("position d_a (m) / max", cv::Scalar(200, 80, 0), dl10, kicks);
-    Series sa = across("angle d_a (rad) / max", cv::Scalar(0, 0, 200), da10, kicks);
-    for (auto& v : sl.mean) v /= dl_max;
+    Series sl = across("position d_a (m) / max", dl10, kicks);
+    Series sa = across("angle d_a (rad) / max", da10, kicks);
+    for (auto& v : sl.y) v /= dl_max;
     for (auto& v : sl.spread) v /= dl_max;
-    for (auto& v : sa.mean) v /= da_max;
+    for (auto& v : sa.y) v /= da_max;
     for (auto& v : sa.spread) v /= da_max;
     char title[200];
     std::snprintf(title, sizeof title,
                   "Fig. 11: eq. 3 d_a per slide-kick trial, 11-trial mean (max %.3f m, %.1f rad)",
                   dl_max, da_max);
-    plot(o.out + "/starkick_similarity.png", title, "slide-kick trial (locked trials only)",
-         {sl, sa}, 0, 1);
+    chart(o.out + "/starkick_similarity.png", title, "slide-kick trial (locked trials only)",
+          {sl, sa}, 0, 1);
     std::ofstream sim(o.out + "/similarity.csv");
     sim << "slide_kick_trial,d_lateral_mean_m,d_lateral_sd_m,d_angle_mean_rad,d_angle_sd_rad\n";
     for (size_t i = 0; i < kicks; ++i) {
@@ -306,32 +245,31 @@ int run_starkick(const StarKickOptions& o) {
   // Fig. 12: the human and the robot, first slide-kick and a late one that scored (seed S).
   auto trajectory_plot = [&](const std::string& path, bool angle) {
     std::vector<Series> s;
-    Series human{"human (demonstration)",
-                 cv::Scalar(0, 0, 0),
-                 demo.t_s,
-                 angle ? demo.angle_rad : demo.lateral_m,
-                 {}};
+    Series human{"human (demonstration)", demo.t_s, angle ? demo.angle_rad : demo.lateral_m};
     for (double& t : human.x) t *= 1e3;
     if (!angle)
-      for (double& v : human.mean) v *= 1e3;
+      for (double& v : human.y) v *= 1e3;
     s.push_back(human);
-    auto robot = [&](const starkick::TrialRecord& r, cv::Scalar c) {
-      Series q{"robot, trial " + std::to_string(r.trial),           c,  r.feedback.t_s,
-               angle ? r.feedback.angle_rad : r.feedback.lateral_m, {}, true};
+    auto robot = [&](const starkick::TrialRecord& r) {
+      Series q{"robot, trial " + std::to_string(r.trial),
+               r.feedback.t_s,
+               angle ? r.feedback.angle_rad : r.feedback.lateral_m,
+               {},
+               true};
       for (double& t : q.x) t *= 1e3;
       if (!angle)
-        for (double& v : q.mean) v *= 1e3;
+        for (double& v : q.y) v *= 1e3;
       s.push_back(q);
     };
-    if (!first_kick.empty()) robot(first_kick[0], cv::Scalar(0, 0, 220));
-    if (!late_kick.empty()) robot(late_kick[0], cv::Scalar(0, 160, 0));
+    if (!first_kick.empty()) robot(first_kick[0]);
+    if (!late_kick.empty()) robot(late_kick[0]);
     double lo = 0, hi = 0;
     for (const Series& q : s)
-      for (double v : q.mean) lo = std::min(lo, v), hi = std::max(hi, v);
-    plot(path,
-         std::string("Fig. 12: ") + (angle ? "turning (rad)" : "moving (mm)") +
-             ", human vs robot, seed " + std::to_string(o.seed),
-         "time (ms)", s, lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo));
+      for (double v : q.y) lo = std::min(lo, v), hi = std::max(hi, v);
+    chart(path,
+          std::string("Fig. 12: ") + (angle ? "turning (rad)" : "moving (mm)") +
+              ", human vs robot, seed " + std::to_string(o.seed),
+          "time (ms)", s, lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo));
   };
   trajectory_plot(o.out + "/starkick_trajectory_position.png", false);
   trajectory_plot(o.out + "/starkick_trajectory_angle.png", true);

@@ -12,8 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <sstream>
 
@@ -21,10 +19,17 @@
 #include "foos/learning/curriculum.h"
 #include "foos/learning/ppo.h"
 #include "foos/learning/task_factory.h"
+#include "plot.h"
 
 namespace foos::cli {
 
 namespace {
+
+std::string plot_number(double v) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.0f", v);
+  return s;
+}
 
 namespace fs = std::filesystem;
 
@@ -41,40 +46,30 @@ struct CurvePoint {
   double steps, mean_return, metric;
 };
 
-// Draws one curve (column `which` of the points: 1 return, 2 first metric) in a panel.
-void draw_panel(cv::Mat& img, cv::Rect panel, const std::vector<CurvePoint>& points, int which,
-                const std::string& what, cv::Scalar colour) {
-  const int m = 50;
-  double x1 = 1, y0 = 0, y1 = 1;
-  auto value = [&](const CurvePoint& p) { return which == 1 ? p.mean_return : p.metric; };
-  for (const CurvePoint& p : points)
-    x1 = std::max(x1, p.steps), y1 = std::max(y1, value(p)), y0 = std::min(y0, value(p));
-  auto px = [&](double x, double y) {
-    return cv::Point(panel.x + m + static_cast<int>((panel.width - 2 * m) * x / x1),
-                     panel.y + panel.height - m / 2 -
-                         static_cast<int>((panel.height - 1.5 * m) * (y - y0) / (y1 - y0)));
-  };
-  cv::rectangle(img, px(0, y0), px(x1, y1), cv::Scalar(0, 0, 0), 1);
-  for (size_t i = 1; i < points.size(); ++i)
-    cv::line(img, px(points[i - 1].steps, value(points[i - 1])),
-             px(points[i].steps, value(points[i])), colour, 2, cv::LINE_AA);
-  char label[160];
-  std::snprintf(label, sizeof label, "%s (max %.2f) over %.0f decision steps", what.c_str(), y1,
-                x1);
-  cv::putText(img, label, {panel.x + m, panel.y + 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-}
-
-// The return over steps; below it the task's first metric when it has one.
+// The return over steps; below it the task's first metric when it has one (plot.h).
 void write_curve(const std::string& path, const std::vector<CurvePoint>& points,
                  const std::string& metric) {
-  const int w = 800, h = 450;
-  cv::Mat img(metric.empty() ? h : 2 * h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  draw_panel(img, {0, 0, w, h}, points, 1, "mean episode return", cv::Scalar(200, 80, 0));
+  plot::Series ret{"mean episode return", {}, {}}, met{"mean " + metric + " per episode", {}, {}};
+  for (const CurvePoint& p : points) {
+    ret.x.push_back(p.steps), ret.y.push_back(p.mean_return);
+    met.x.push_back(p.steps), met.y.push_back(p.metric);
+  }
+  const double steps = points.empty() ? 0 : points.back().steps;
+  std::vector<plot::Chart> charts{
+      {{ret},
+       {.title = "learning curve over " + plot_number(steps) + " decision steps",
+        .xlabel = "decision steps",
+        .ylabel = "mean episode return",
+        .width = 800,
+        .height = 450}}};
   if (!metric.empty())
-    draw_panel(img, {0, h, w, h}, points, 2, "mean " + metric + " per episode",
-               cv::Scalar(0, 120, 200));
-  cv::imwrite(path, img);
+    charts.push_back({{met},
+                      {.title = "",
+                       .xlabel = "decision steps",
+                       .ylabel = "mean " + metric,
+                       .width = 800,
+                       .height = 450}});
+  plot::stacked_lines(path, charts);
 }
 
 // checkpoint-<steps>.pb files of `dir`, oldest first.
