@@ -1,7 +1,4 @@
-# Strict YAML config reading, shared by every library that reads a config file.
-add_library(foos_config STATIC src/yaml_config.cpp)
-target_include_directories(foos_config PUBLIC include)
-target_link_libraries(foos_config PUBLIC yaml-cpp)
+add_subdirectory(config)
 
 # The simulator: a planar Box2D model of the field with the 2.5D figure model. No DDS.
 add_library(foos_sim2d STATIC
