@@ -32,33 +32,14 @@ struct StarKickOptions {
 };
 
 using plot::Series;
+using starkick::mean_sd;
+using starkick::smooth;
+using starkick::window_mean;
 
 // A line chart of the figures (plot.h), y fixed to [y_min, y_max].
 void chart(const std::string& path, const std::string& title, const std::string& x_label,
            const std::vector<Series>& series, double y_min, double y_max) {
   plot::lines(path, series, {.title = title, .xlabel = x_label, .y_min = y_min, .y_max = y_max});
-}
-
-// Mean of v[i - half .. i + half] clipped to the range (the paper's 9-trial smoothing: half 4).
-std::vector<double> smooth(const std::vector<double>& v, int half) {
-  std::vector<double> out(v.size());
-  const int n = static_cast<int>(v.size());
-  for (int i = 0; i < n; ++i) {
-    double s = 0;
-    int c = 0;
-    for (int j = std::max(0, i - half); j <= std::min(n - 1, i + half); ++j) s += v[j], ++c;
-    out[i] = s / c;
-  }
-  return out;
-}
-
-void mean_sd(const std::vector<std::vector<double>>& rows, size_t i, double& mean, double& sd) {
-  double s = 0, ss = 0;
-  int n = 0;
-  for (const auto& r : rows)
-    if (i < r.size()) s += r[i], ss += r[i] * r[i], ++n;
-  mean = n ? s / n : 0;
-  sd = n > 1 ? std::sqrt(std::max(0.0, (ss - n * mean * mean) / (n - 1))) : 0;
 }
 
 Series across(const std::string& label, const std::vector<std::vector<double>>& rows, size_t length,
@@ -72,14 +53,6 @@ Series across(const std::string& label, const std::vector<std::vector<double>>& 
     s.spread.push_back(sd);
   }
   return s;
-}
-
-double window_mean(const std::vector<std::vector<double>>& rows, size_t from, size_t to) {
-  double s = 0;
-  int n = 0;
-  for (const auto& r : rows)
-    for (size_t i = from; i < to && i < r.size(); ++i) s += r[i], ++n;
-  return n ? s / n : 0;
 }
 
 int run_starkick(const StarKickOptions& o) {
@@ -118,15 +91,14 @@ int run_starkick(const StarKickOptions& o) {
     const uint64_t seed = o.seed + k;
     const std::string dir = o.out + "/seed_" + std::to_string(seed);
     std::filesystem::create_directories(dir);
-    starkick::Experiment e(config, demo, seed, resume);
-    const sim2d::FigureModel& f = e.rig().model().figures[e.rig().figure()];
+    const starkick::SeedRun run = starkick::run_seed(config, demo, seed, o.trials,
+                                                     eval_csv.is_open() ? o.evaluate : 0, resume);
     std::ofstream csv(dir + "/trials.csv");
     if (!csv) throw std::runtime_error(dir + "/trials.csv: cannot write");
     csv << "trial,pass_speed_mps,a_w_rad,x_w_m,lock_outcome,a_l_rad,x_l_m,truly_pinned,"
            "slide_kick,d_lateral_m,d_angle_rad,kicked,goal,reward\n";
     std::vector<double> rew, lck, dl, da;
-    for (int i = 0; i < o.trials; ++i) {
-      const starkick::TrialRecord r = e.run_trial();
+    for (const starkick::TrialRecord& r : run.trials) {
       char line[320];
       std::snprintf(line, sizeof line, "%d,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%d,%d,%.5f,%.4f,%d,%d,%.1f",
                     r.trial, r.pass_speed_mps, r.a_w_rad, r.x_w_m,
@@ -143,31 +115,16 @@ int run_starkick(const StarKickOptions& o) {
         if (k == 0 && r.goal && dl.size() >= 15 && late_kick.empty()) late_kick.push_back(r);
       }
     }
-    starkick::save_learned_state(dir + "/learned.pb", e.learned());
-    if (eval_csv.is_open()) {
-      // Fixed parameters, no learning, on passes of the same table the session did not see.
-      starkick::ExperimentConfig frozen = config;
-      frozen.learn = false;
-      frozen.pass_stream = 1;
-      auto evaluate = [&](const std::optional<starkick::LearnedState>& from) {
-        starkick::Experiment x(frozen, demo, seed, from);
-        double locked = 0, reward = 0;
-        for (int i = 0; i < o.evaluate; ++i) {
-          const starkick::TrialRecord r = x.run_trial();
-          locked += r.lock.outcome == starkick::LockOutcome::Locked;
-          reward += r.reward;
-        }
-        return std::vector<double>{x.lock_learner().a_w(), x.lock_learner().x_w(),
-                                   locked / o.evaluate, reward / o.evaluate};
-      };
-      const std::vector<double> first = evaluate(resume), learned = evaluate(e.learned());
+    starkick::save_learned_state(dir + "/learned.pb", run.learned);
+    if (run.first && run.final) {
+      const starkick::SeedRun::Evaluation &a = *run.first, &b = *run.final;
       char line[320];
       std::snprintf(line, sizeof line, "%llu,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%.4f,%.3f,%.3f",
-                    static_cast<unsigned long long>(seed), f.angle_offset_rad, f.x_offset_m,
-                    first[0], first[1], first[2], first[3], learned[0], learned[1], learned[2],
-                    learned[3]);
+                    static_cast<unsigned long long>(seed), run.angle_error_rad, run.x_error_m,
+                    a.a_w_rad, a.x_w_m, a.lock_rate, a.reward, b.a_w_rad, b.x_w_m, b.lock_rate,
+                    b.reward);
       eval_csv << line << '\n';
-      evaluation.push_back({first[2], first[3], learned[2], learned[3]});
+      evaluation.push_back({a.lock_rate, a.reward, b.lock_rate, b.reward});
     }
     rewards.push_back(rew);
     locks.push_back(lck);
@@ -177,9 +134,9 @@ int run_starkick(const StarKickOptions& o) {
       std::printf(
           "seed %llu: figure errors angle %+.3f rad x %+.1f mm; lock rate %.2f, mean reward "
           "%.2f; learned a_w %.3f rad x_w %.1f mm -> %s/learned.pb\n",
-          static_cast<unsigned long long>(seed), f.angle_offset_rad, f.x_offset_m * 1e3,
+          static_cast<unsigned long long>(seed), run.angle_error_rad, run.x_error_m * 1e3,
           window_mean({lck}, 0, lck.size()), window_mean({rew}, 0, rew.size()),
-          e.lock_learner().a_w(), e.lock_learner().x_w() * 1e3, dir.c_str());
+          run.learned.lock.a_w_rad, run.learned.lock.x_w_m * 1e3, dir.c_str());
       std::fflush(stdout);
     }
   }

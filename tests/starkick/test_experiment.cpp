@@ -45,3 +45,30 @@ TEST(ShippedDemonstration, LoadsAndIsLabelledSynthesised) {
 
 }  // namespace
 }  // namespace foos::starkick
+
+namespace foos::starkick {
+namespace {
+
+TEST(Experiment, ASeedsSessionRunsItsTrialsThenEvaluatesBothParameterSets) {
+  const Demonstration demo = synthesise_human_slide_kick();
+  const SeedRun run = run_seed(ExperimentConfig{}, demo, 3, 4, 3);
+  ASSERT_EQ(run.trials.size(), 4u);
+  EXPECT_EQ(run.trials.back().trial, 4);
+  EXPECT_EQ(run.learned.lock.trials, 4);
+  ASSERT_TRUE(run.first && run.final);
+  EXPECT_EQ(run.final->a_w_rad, run.learned.lock.a_w_rad);  // the learned parameters, frozen
+  EXPECT_GE(run.first->lock_rate, 0.0);
+  EXPECT_LE(run.first->lock_rate, 1.0);
+  ExperimentConfig baseline;
+  baseline.learn = false;
+  EXPECT_FALSE(run_seed(baseline, demo, 3, 2, 3).first);  // nothing learned: nothing to compare
+  EXPECT_EQ(smooth({0, 3, 6}, 1), (std::vector<double>{1.5, 3, 4.5}));
+  double m = 0, sd = 0;
+  mean_sd({{1, 2}, {3}}, 0, m, sd);
+  EXPECT_EQ(m, 2.0);
+  EXPECT_NEAR(sd, std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(window_mean({{1, 2, 3}, {5}}, 0, 2), 8.0 / 3);
+}
+
+}  // namespace
+}  // namespace foos::starkick

@@ -85,6 +85,67 @@ TrialRecord Experiment::run_trial() {
   return m.record();
 }
 
+SeedRun run_seed(const ExperimentConfig& config, const Demonstration& demo, uint64_t seed,
+                 int trials, int evaluate, const std::optional<LearnedState>& resume) {
+  SeedRun run;
+  run.seed = seed;
+  Experiment e(config, demo, seed, resume);
+  const sim2d::FigureModel& f = e.rig().model().figures[e.rig().figure()];
+  run.angle_error_rad = f.angle_offset_rad;
+  run.x_error_m = f.x_offset_m;
+  for (int i = 0; i < trials; ++i) run.trials.push_back(e.run_trial());
+  run.learned = e.learned();
+  if (evaluate > 0 && config.learn) {
+    // Fixed parameters, no learning, on passes of the same table the session did not see.
+    ExperimentConfig frozen = config;
+    frozen.learn = false;
+    frozen.pass_stream = 1;
+    auto evaluate_from = [&](const std::optional<LearnedState>& from) {
+      Experiment x(frozen, demo, seed, from);
+      double locked = 0, reward = 0;
+      for (int i = 0; i < evaluate; ++i) {
+        const TrialRecord r = x.run_trial();
+        locked += r.lock.outcome == LockOutcome::Locked;
+        reward += r.reward;
+      }
+      return SeedRun::Evaluation{x.lock_learner().a_w(), x.lock_learner().x_w(), locked / evaluate,
+                                 reward / evaluate};
+    };
+    run.first = evaluate_from(resume);
+    run.final = evaluate_from(run.learned);
+  }
+  return run;
+}
+
+std::vector<double> smooth(const std::vector<double>& v, int half) {
+  std::vector<double> out(v.size());
+  const int n = static_cast<int>(v.size());
+  for (int i = 0; i < n; ++i) {
+    double s = 0;
+    int c = 0;
+    for (int j = std::max(0, i - half); j <= std::min(n - 1, i + half); ++j) s += v[j], ++c;
+    out[i] = s / c;
+  }
+  return out;
+}
+
+void mean_sd(const std::vector<std::vector<double>>& rows, size_t i, double& mean, double& sd) {
+  double s = 0, ss = 0;
+  int n = 0;
+  for (const auto& r : rows)
+    if (i < r.size()) s += r[i], ss += r[i] * r[i], ++n;
+  mean = n ? s / n : 0;
+  sd = n > 1 ? std::sqrt(std::max(0.0, (ss - n * mean * mean) / (n - 1))) : 0;
+}
+
+double window_mean(const std::vector<std::vector<double>>& rows, size_t from, size_t to) {
+  double s = 0;
+  int n = 0;
+  for (const auto& r : rows)
+    for (size_t i = from; i < to && i < r.size(); ++i) s += r[i], ++n;
+  return n ? s / n : 0;
+}
+
 RightLockParameters right_lock_parameters(TableRig& rig, const LockActionConfig& config,
                                           const std::vector<double>& speeds, double a_step,
                                           double x_step) {

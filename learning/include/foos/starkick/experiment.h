@@ -76,6 +76,32 @@ class Experiment {
   int trials_ = 0;
 };
 
+// One seed's session, as `foos starkick` runs it per seed: `trials` trials learning from
+// `resume` (or the initial guesses); then, with evaluate > 0 and learning on, the session's
+// first and its learned parameters each on `evaluate` fresh passes of the same table
+// (pass_stream 1) without learning.
+struct SeedRun {
+  uint64_t seed = 0;
+  double angle_error_rad = 0, x_error_m = 0;  // the active figure's drawn mechanical errors
+  std::vector<TrialRecord> trials;
+  LearnedState learned;
+  struct Evaluation {
+    double a_w_rad = 0, x_w_m = 0, lock_rate = 0, reward = 0;
+  };
+  std::optional<Evaluation> first, final;
+};
+SeedRun run_seed(const ExperimentConfig& config, const Demonstration& demo, uint64_t seed,
+                 int trials, int evaluate,
+                 const std::optional<LearnedState>& resume = std::nullopt);
+
+// Statistics of the figures over seeds. Mean of v[i - half .. i + half] clipped to the range
+// (the paper's 9-trial smoothing: half 4).
+std::vector<double> smooth(const std::vector<double>& v, int half);
+// Mean and sample standard deviation of element i over the rows that have it.
+void mean_sd(const std::vector<std::vector<double>>& rows, size_t i, double& mean, double& sd);
+// Mean over every row's elements from..to-1.
+double window_mean(const std::vector<std::vector<double>>& rows, size_t from, size_t to);
+
 // The initial lock guess for a rig's model (figure length and thickness, ball diameter).
 std::pair<double, double> initial_lock_guess(const sim2d::TableModel& model);
 
