@@ -20,7 +20,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   # libraries of the design
   libbox2d-dev libeigen3-dev libopencv-dev libopencv-contrib-dev libyaml-cpp-dev libcli11-dev
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libprotobuf-dev protobuf-compiler
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libprotobuf-dev protobuf-compiler zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # compose file validation in the tests

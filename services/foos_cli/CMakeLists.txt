@@ -8,6 +8,7 @@ add_executable(foos
   up_command.cpp
   replay_command.cpp
   render_command.cpp
+  recording_command.cpp
   vision_calibrate_command.cpp
   vision_track_command.cpp
   train_command.cpp
@@ -18,7 +19,7 @@ add_executable(foos
 )
 target_link_libraries(foos PRIVATE foos_scenario foos_launcher CLI11::CLI11)
 target_compile_definitions(foos PRIVATE FOOS_VERSION="${PROJECT_VERSION}")
-target_link_libraries(foos PRIVATE foos_recording foos_service foos_vision foos_learning)
+target_link_libraries(foos PRIVATE foos_recording foos_recording_legacy foos_service foos_vision foos_learning)
 set_target_properties(foos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_sources(foos PRIVATE starkick_command.cpp)
 target_link_libraries(foos PRIVATE foos_starkick)

@@ -8,11 +8,12 @@
 #include "demo_command.h"
 #include "eval_command.h"
 #include "plot_command.h"
+#include "recording_command.h"
 #include "render_command.h"
 #include "replay_command.h"
 #include "scenario_command.h"
-#include "task_command.h"
 #include "starkick_command.h"
+#include "task_command.h"
 #include "teleop_command.h"
 #include "train_command.h"
 #include "up_command.h"
@@ -28,6 +29,9 @@ int main(int argc, char** argv) {
   foos.require_subcommand(0, 1);
   CLI::App* vision = foos.add_subcommand("vision", "camera calibration and offline ball tracking");
   vision->require_subcommand(1);
+  CLI::App* recording =
+      foos.add_subcommand("recording", "convert old recordings, and say what a recording holds");
+  recording->require_subcommand(1);
   const std::vector<Command> commands = {
       add_scenario_command(foos),
       add_up_command(foos),
@@ -42,6 +46,8 @@ int main(int argc, char** argv) {
       add_task_command(foos),
       add_vision_calibrate_command(*vision),
       add_vision_track_command(*vision),
+      add_recording_convert_command(*recording),
+      add_recording_info_command(*recording),
   };
   try {
     foos.parse(argc, argv);

@@ -26,16 +26,16 @@ struct RenderOptions {
 };
 
 // The table the recorder was told about (its file's text is in the header), else the default.
-sim2d::TableModel model_of(const recording::pb::Header& h, const std::string& file) {
+sim2d::TableModel model_of(const recording::Header& h, const std::string& file) {
   sim2d::TableConfig config = sim2d::TableConfig::defaults();
-  if (!h.table_config_yaml().empty()) {
+  if (!h.table_config_yaml.empty()) {
     const config::Node root =
-        config::Node::load_string(h.table_config_yaml(), file + " (recorded table config)");
+        config::Node::load_string(h.table_config_yaml, file + " (recorded table config)");
     const config::Node table = root.child("table");
     root.finish();
     config = sim2d::parse_table_config(table);
   }
-  return sim2d::build_model(config, h.seed());
+  return sim2d::build_model(config, h.seed);
 }
 
 int run(const RenderOptions& o) {
@@ -44,6 +44,12 @@ int run(const RenderOptions& o) {
     return kExitBadInput;
   }
   recording::RecordingReader reader(o.file);
+  if (!reader.same_idl())
+    std::fprintf(stderr,
+                 "foos render: note: %s was recorded with another idl/foos.idl (sha256 %s; this "
+                 "build's is %s)\n",
+                 o.file.c_str(), reader.header().idl_sha256.c_str(),
+                 recording::build_idl_sha256().c_str());
   const sim2d::TableModel model = model_of(reader.header(), o.file);
   std::optional<sim2d::VideoRecorder> video;
   if (!o.video.empty()) video.emplace(o.video, model, o.fps);
@@ -56,10 +62,17 @@ int run(const RenderOptions& o) {
   double anchor_s = 0, last_s = 0;
   uint64_t next_frame = 0, states = 0;
   std::optional<sim2d::TableState> state;
-  recording::pb::Sample s;
+  recording::Sample s;
+  msg::TableState m;
   while (reader.next(s)) {
-    if (s.payload_case() != recording::pb::Sample::kTableState) continue;
-    state = service::from_msg(model, recording::from_proto(s.table_state()));
+    if (s.type != recording::type_name<msg::TableState>()) continue;
+    if (!recording::decode(s.cdr, m)) {
+      std::fprintf(stderr, "foos render: %s: table_state sample %llu (on %s) does not decode\n",
+                   o.file.c_str(), static_cast<unsigned long long>(reader.samples_read()),
+                   s.topic.c_str());
+      return kExitFailed;
+    }
+    state = service::from_msg(model, m);
     const double t = state->time_s;
     // A simulator restarted (time back) or a jump (a long pause in a real-time clock would not
     // show: time stands still then): start a new run of frames instead of filling the gap.
@@ -72,7 +85,11 @@ int run(const RenderOptions& o) {
       ++next_frame;
     }
   }
-  if (!reader.problem().empty())
+  // A damaged file renders up to the damage and fails (exit 1) after; a file whose writer was
+  // killed renders what it holds.
+  if (reader.corrupt())
+    std::fprintf(stderr, "foos render: %s\n", reader.problem().c_str());
+  else if (!reader.problem().empty())
     std::fprintf(stderr, "foos render: note: %s\n", reader.problem().c_str());
   if (!state) {
     std::fprintf(stderr, "foos render: %s holds no table_state sample\n", o.file.c_str());
@@ -88,7 +105,7 @@ int run(const RenderOptions& o) {
     sim2d::write_png(model, *state, o.png);
     std::printf("%s: the final state, t = %.3f s\n", o.png.c_str(), state->time_s);
   }
-  return kExitOk;
+  return reader.corrupt() ? kExitFailed : kExitOk;
 }
 
 }  // namespace

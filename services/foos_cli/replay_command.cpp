@@ -35,8 +35,10 @@ struct ReplayOptions {
 class TopicWriter {
  public:
   virtual ~TopicWriter() = default;
-  // False when the payload is not this topic's type or DDS refused it.
-  virtual bool write(const recording::Payload& payload) = 0;
+  // Deserializes the stored bytes with the type's PubSubType and publishes them, under
+  // `table_id` unless it is empty. False when the sample is not of this topic's type, its bytes
+  // do not deserialize, or DDS refused it.
+  virtual bool write(const recording::Sample& sample, const std::string& table_id) = 0;
   virtual int matched() const = 0;
 };
 
@@ -44,14 +46,16 @@ template <class T, class PubSubType>
 class TypedWriter : public TopicWriter {
  public:
   TypedWriter(bus::Participant& p, const std::string& topic) : writer_(p, topic) {}
-  bool write(const recording::Payload& payload) override {
-    const T* m = std::get_if<T>(&payload);
-    return m && writer_.write(*m);
+  bool write(const recording::Sample& s, const std::string& table_id) override {
+    if (s.type != recording::type_name<T>() || !recording::decode(s.cdr, m_)) return false;
+    if (!table_id.empty()) m_.table_id(table_id);
+    return writer_.write(m_);
   }
   int matched() const override { return writer_.matched(); }
 
  private:
   bus::Writer<T, PubSubType> writer_;
+  T m_;  // reused: its sequences and strings stay allocated
 };
 
 // Null for a topic this build has no type for (a recording from a newer recorder).
@@ -90,22 +94,39 @@ std::string joined(const std::vector<std::string>& names) {
 struct Counts {
   std::map<std::string, uint64_t> per_topic;
   uint64_t total = 0;
-  uint64_t refused = 0;  // DDS refused the write, or the payload did not match the topic
+  uint64_t refused = 0;  // DDS refused the write, or the sample did not decode as its type
 };
 
 void print_counts(const Counts& c) {
   for (const auto& [topic, n] : c.per_topic)
     std::printf("  %s: %llu\n", topic.c_str(), static_cast<unsigned long long>(n));
   if (c.refused > 0)
-    std::printf("  not published (type mismatch or DDS refused): %llu\n",
+    std::printf("  not published (not of the topic's type, not decodable, or DDS refused): %llu\n",
                 static_cast<unsigned long long>(c.refused));
+}
+
+// The end of the read: a damaged file is an error (exit 1) once what came before it was used; a
+// file whose writer was killed is not (its last chunk is all it lost), but said.
+int finish(const recording::RecordingReader& reader) {
+  if (reader.corrupt()) {
+    std::fprintf(stderr, "foos replay: %s\n", reader.problem().c_str());
+    return kExitFailed;
+  }
+  if (!reader.problem().empty()) std::printf("note: %s\n", reader.problem().c_str());
+  return kExitOk;
 }
 
 int run(const ReplayOptions& o) {
   recording::RecordingReader reader(o.file);
-  const recording::pb::Header& h = reader.header();
+  const recording::Header& h = reader.header();
+  if (!reader.same_idl())
+    std::fprintf(stderr,
+                 "foos replay: note: %s was recorded with another idl/foos.idl (sha256 %s; this "
+                 "build's is %s); a sample that does not decode is not published\n",
+                 o.file.c_str(), h.idl_sha256.c_str(), recording::build_idl_sha256().c_str());
 
-  std::vector<std::string> topics(h.topics().begin(), h.topics().end());
+  std::vector<std::string> topics;
+  for (const recording::TopicInfo& t : h.topics) topics.push_back(t.topic);
   if (!o.topics.empty()) {
     std::vector<std::string> chosen;
     for (const std::string& name : o.topics) {
@@ -120,23 +141,22 @@ int run(const ReplayOptions& o) {
     topics = chosen;
   }
   std::printf("%s: table %s, recorded at %.3f (unix s), topics %s\n", o.file.c_str(),
-              h.table_id().c_str(), h.start_unix_s(), joined(topics).c_str());
+              h.table_id.c_str(), h.start_unix_s, joined(topics).c_str());
 
   Counts counts;
   if (o.dry_run) {
-    recording::pb::Sample s;
+    recording::Sample s;
     double first = 0, last = 0;
     while (reader.next(s)) {
-      if (std::find(topics.begin(), topics.end(), s.topic()) == topics.end()) continue;
-      if (counts.total++ == 0) first = s.receive_monotonic_s();
-      last = s.receive_monotonic_s();
-      ++counts.per_topic[s.topic()];
+      if (std::find(topics.begin(), topics.end(), s.topic) == topics.end()) continue;
+      if (counts.total++ == 0) first = s.receive_monotonic_s;
+      last = s.receive_monotonic_s;
+      ++counts.per_topic[s.topic];
     }
     std::printf("%llu samples over %.3f s of recording\n",
                 static_cast<unsigned long long>(counts.total), last - first);
     print_counts(counts);
-    if (!reader.problem().empty()) std::printf("note: %s\n", reader.problem().c_str());
-    return kExitOk;
+    return finish(reader);
   }
 
   bus::Shutdown::install();
@@ -168,26 +188,20 @@ int run(const ReplayOptions& o) {
   const auto start = Clock::now();
   bool have_first = false;
   double first_s = 0;
-  recording::pb::Sample s;
+  recording::Sample s;
   while (!bus::Shutdown::requested() && reader.next(s)) {
-    const auto it = writers.find(s.topic());
+    const auto it = writers.find(s.topic);
     if (it == writers.end()) continue;
-    std::optional<recording::Payload> payload = recording::payload_of(s);
-    if (!payload) {
-      ++counts.refused;
-      continue;
-    }
-    if (!have_first) first_s = s.receive_monotonic_s(), have_first = true;
+    if (!have_first) first_s = s.receive_monotonic_s, have_first = true;
     if (speed > 0) {
       // Paced from the start, not from the previous sample, so sleeping late does not add up.
       const auto due =
           start + std::chrono::duration_cast<Clock::duration>(
-                      std::chrono::duration<double>((s.receive_monotonic_s() - first_s) / speed));
+                      std::chrono::duration<double>((s.receive_monotonic_s - first_s) / speed));
       if (due > Clock::now() && bus::Shutdown::wait_for(due - Clock::now())) break;
     }
-    if (!o.table_id.empty()) recording::table_id_of(*payload) = o.table_id;
-    if (it->second->write(*payload)) {
-      ++counts.per_topic[s.topic()];
+    if (it->second->write(s, o.table_id)) {
+      ++counts.per_topic[s.topic];
       ++counts.total;
     } else {
       ++counts.refused;
@@ -206,8 +220,7 @@ int run(const ReplayOptions& o) {
   std::printf("replayed %llu samples in %.3f s%s\n", static_cast<unsigned long long>(counts.total),
               wall_s, bus::Shutdown::requested() ? " (interrupted)" : "");
   print_counts(counts);
-  if (!reader.problem().empty()) std::printf("note: %s\n", reader.problem().c_str());
-  return kExitOk;
+  return finish(reader);
 }
 
 }  // namespace

@@ -1,18 +1,22 @@
 // foos-recorder: writes every sample of one table's topics to a recording file
-// (foos/recording/recording.h) for `foos replay` and `foos render`. It is an observer and
-// registers nothing with the simulator, so lockstep never waits for it; table_state and
-// rod_feedback are reliable keep-all (bus/qos.cpp), so it still sees every tick, and a recorder
+// (foos/recording/recording.h, FOOSREC2) for `foos replay` and `foos render`. Each sample is
+// stored as its CDR bytes: the reader callback hands over the deserialized sample, which is
+// serialized again with its type's PubSubType, the code its writer serialized it with. It is an
+// observer and registers nothing with the simulator, so lockstep never waits for it; table_state
+// and rod_feedback are reliable keep-all (bus/qos.cpp), so it still sees every tick, and a recorder
 // that falls behind slows the simulator rather than losing ticks.
 //
 // SIGINT/SIGTERM: it stops listening, writes what it had received, closes the file and prints
-// the samples per topic. SIGKILL: the file holds everything up to the last flush (at most
-// --flush-interval-s old) and reads back with the cut last record ignored.
+// the samples per topic. SIGKILL: the file holds every chunk up to the last flush (at most
+// --flush-interval-s old) and reads back without its index, the cut last chunk ignored.
 #include <foosPubSubTypes.h>
+#include <sys/resource.h>
 
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <memory>
@@ -56,12 +60,12 @@ std::string read_text(const std::string& path) {
 }
 
 // One sample on its way from a listener thread to the writing thread, stamped on arrival so
-// that the queue's delay does not shift the recorded time.
+// that the queue's delay does not shift the recorded time, and serialized there.
 struct Received {
   double unix_s = 0;
   double monotonic_s = 0;
   size_t topic = 0;
-  recording::Payload payload;
+  std::string cdr;
 };
 
 class Recorder {
@@ -71,8 +75,7 @@ class Recorder {
         topics_(recorded_topics()),
         start_(Clock::now()),
         start_unix_(std::chrono::system_clock::now()),
-        writer_(o.out, header(argc, argv),
-                std::chrono::milliseconds(std::lround(o.flush_interval_s * 1000))),
+        writer_(o.out, header(argc, argv), writer_options(o)),
         participant_(kName, o.common.dds_profile),
         drops_(kName) {
     service::log(kName, "recording table " + o_.common.table_id + " to " + o_.out + " (" +
@@ -87,6 +90,7 @@ class Recorder {
     subscribe<msg::MatchState, msg::MatchStatePubSubType>(6);
     subscribe<msg::SimControl, msg::SimControlPubSubType>(7);
     subscribe<msg::Diagnostics, msg::DiagnosticsPubSubType>(8);
+    static_assert(kTopics == 9);
   }
 
   int run() {
@@ -117,22 +121,39 @@ class Recorder {
   }
 
  private:
-  recording::pb::Header header(int argc, char** argv) const {
+  // The topics in the order of recorded_topics(), each with the type subscribe() gives it.
+  recording::Header header(int argc, char** argv) const {
     // A bad table file is refused (exit status 2) before the output file is touched.
     service::load_model(o_.common);
-    recording::pb::Header h;
-    h.set_schema_version(recording::kSchemaVersion);
-    h.set_table_id(o_.common.table_id);
-    if (!o_.common.table_file.empty()) h.set_table_config_yaml(read_text(o_.common.table_file));
-    h.set_start_unix_s(std::chrono::duration<double>(start_unix_.time_since_epoch()).count());
-    for (int i = 0; i < argc; ++i) h.add_command_line(argv[i]);
-    for (const std::string& t : topics_) h.add_topics(t);
-    h.set_seed(o_.common.seed);
+    recording::Header h;
+    h.table_id = o_.common.table_id;
+    if (!o_.common.table_file.empty()) h.table_config_yaml = read_text(o_.common.table_file);
+    h.start_unix_s = std::chrono::duration<double>(start_unix_.time_since_epoch()).count();
+    h.command_line.assign(argv, argv + argc);
+    h.seed = o_.common.seed;
+    h.idl_sha256 = recording::build_idl_sha256();
+    h.idl_text = recording::build_idl_text();
+    const std::array<std::string, kTopics> types = {
+        recording::type_name<msg::TableState>(),   recording::type_name<msg::RodFeedback>(),
+        recording::type_name<msg::BallEstimate>(), recording::type_name<msg::RodCommands>(),
+        recording::type_name<msg::RodCommands>(),  recording::type_name<msg::MotorCommand>(),
+        recording::type_name<msg::MatchState>(),   recording::type_name<msg::SimControl>(),
+        recording::type_name<msg::Diagnostics>()};
+    for (size_t i = 0; i < kTopics; ++i) h.topics.push_back({topics_[i], types[i]});
     return h;
+  }
+
+  // Chunks of at most one flush interval of samples.
+  static recording::WriterOptions writer_options(const Options& o) {
+    recording::WriterOptions w;
+    w.flush_interval = std::chrono::milliseconds(std::lround(o.flush_interval_s * 1000));
+    w.chunk_span_s = o.flush_interval_s;
+    return w;
   }
 
   template <class T, class PubSubType>
   void subscribe(size_t index) {
+    static_assert(std::is_same_v<typename PubSubType::type, T>);
     auto reader = std::make_shared<bus::Reader<T, PubSubType>>(
         participant_, topics_[index], [this, index](T&& m) { on_sample(index, std::move(m)); },
         /*keep_all=*/true);
@@ -159,9 +180,12 @@ class Recorder {
       drops_.drop(topics_[index] + " for table '" + m.table_id() + "', not served here");
       return;
     }
-    inbox_.push(Received{std::chrono::duration<double>(now_unix.time_since_epoch()).count(),
-                         std::chrono::duration<double>(now - start_).count(), index,
-                         recording::Payload(std::move(m))});
+    Received r{std::chrono::duration<double>(now_unix.time_since_epoch()).count(),
+               std::chrono::duration<double>(now - start_).count(),
+               index,
+               {}};
+    recording::encode(m, r.cdr);
+    inbox_.push(std::move(r));
   }
 
   size_t record_batch() {
@@ -172,20 +196,23 @@ class Recorder {
   }
 
   void record(const Received& r) {
-    sample_.Clear();
-    sample_.set_receive_unix_s(r.unix_s);
-    sample_.set_receive_monotonic_s(r.monotonic_s);
-    sample_.set_topic(topics_[r.topic]);
-    recording::set_payload(sample_, r.payload);
-    writer_.write(sample_);
+    writer_.write(r.topic, r.monotonic_s, r.unix_s, r.cdr);
     ++counts_[r.topic];
   }
 
   void report() const {
     const double wall_s = std::chrono::duration<double>(Clock::now() - start_).count();
+    // The process's CPU time, every thread's (the listeners serialize, this one writes).
+    rusage ru{};
+    ::getrusage(RUSAGE_SELF, &ru);
+    const auto seconds = [](const timeval& t) { return t.tv_sec + t.tv_usec * 1e-6; };
+    char cpu[64];
+    std::snprintf(cpu, sizeof cpu, "; CPU %.3f s user, %.3f s system", seconds(ru.ru_utime),
+                  seconds(ru.ru_stime));
     service::log(kName, "recorded " + std::to_string(writer_.samples()) + " samples (" +
-                            std::to_string(writer_.bytes()) + " bytes) in " +
-                            std::to_string(wall_s) + " s to " + o_.out);
+                            std::to_string(writer_.bytes()) + " bytes, " +
+                            std::to_string(writer_.chunks()) + " chunks) in " +
+                            std::to_string(wall_s) + " s to " + o_.out + cpu);
     for (size_t i = 0; i < topics_.size(); ++i) {
       std::string line = "  " + topics_[i] + ": " + std::to_string(counts_[i]);
       if (const uint64_t n = not_served_[i].load())
@@ -199,7 +226,6 @@ class Recorder {
   Clock::time_point start_;
   std::chrono::system_clock::time_point start_unix_;
   recording::RecordingWriter writer_;  // used by the main thread only
-  recording::pb::Sample sample_;       // reused: its buffers stay allocated
   std::array<uint64_t, kTopics> counts_{};
   std::array<std::atomic<uint64_t>, kTopics> not_served_{};
   bus::Participant participant_;

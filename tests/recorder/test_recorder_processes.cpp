@@ -23,7 +23,9 @@
 #include <thread>
 #include <vector>
 
+#include "foos/recording/legacy.h"
 #include "foos/recording/recording.h"
+#include "samples.h"
 
 extern char** environ;
 
@@ -110,14 +112,16 @@ struct Recorded {
 Recorded read_recording(const fs::path& path) {
   recording::RecordingReader r(path.string());
   Recorded out;
-  recording::pb::Sample s;
+  recording::Sample s;
+  msg::TableState state;
   while (r.next(s)) {
-    ++out.per_topic[s.topic()];
-    if (s.has_table_state()) {
-      out.table_state_ticks.push_back(s.table_state().tick());
-      out.last_time_s = s.table_state().time_s();
+    ++out.per_topic[s.topic];
+    if (s.type == recording::type_name<msg::TableState>()) {
+      EXPECT_TRUE(recording::decode(s.cdr, state)) << "sample " << r.samples_read();
+      out.table_state_ticks.push_back(state.tick());
+      out.last_time_s = state.time_s();
     }
-    out.last_unix_s = s.receive_unix_s();
+    out.last_unix_s = s.receive_unix_s;
   }
   out.truncated = r.truncated();
   out.problem = r.problem();
@@ -242,9 +246,11 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
     std::printf("recorded %s: %llu\n", topic.c_str(), static_cast<unsigned long long>(n));
   {
     recording::RecordingReader header(rec.string());
-    EXPECT_EQ(header.header().table_id(), table_id_);
-    EXPECT_EQ(header.header().topics_size(), 9);
-    EXPECT_TRUE(header.header().table_config_yaml().empty());
+    EXPECT_EQ(header.header().table_id, table_id_);
+    EXPECT_EQ(header.header().topics.size(), 9u);
+    EXPECT_TRUE(header.header().table_config_yaml.empty());
+    EXPECT_TRUE(header.same_idl());
+    EXPECT_TRUE(header.has_index());
   }
 
   // foos render: one frame per 20 ms of simulated time from the first state (t = 0) to the
@@ -284,6 +290,78 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   EXPECT_EQ(r2.table_state_ticks, r.table_state_ticks) << replay->output();
   EXPECT_EQ(r2.per_topic["foos/rod_feedback"], static_cast<uint64_t>(ticks));
   EXPECT_EQ(r2.per_topic.count("foos/motor_command"), 0u);  // not chosen
+
+  // foos recording info reads every chunk of it; then one flipped byte in a chunk: info,
+  // render and replay say where (the chunk's offset) and exit 1.
+  auto info = spawn("info", {"foos", "recording", "info", rec.string()});
+  ASSERT_EQ(info->wait(std::chrono::seconds(10)), 0) << info->output();
+  EXPECT_NE(
+      info->output().find("foos/table_state (foos::msg::TableState): " + std::to_string(ticks)),
+      std::string::npos)
+      << info->output();
+  std::vector<recording::ChunkInfo> index;
+  {
+    recording::RecordingReader header(rec.string());
+    index = header.index();
+  }
+  ASSERT_GE(index.size(), 2u);
+  const recording::ChunkInfo& bad = index[index.size() / 2];
+  {
+    std::fstream f(rec, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(bad.offset + bad.bytes / 2));
+    f.put('\x5a');
+  }
+  const std::string where = "chunk at byte " + std::to_string(bad.offset) + " is damaged: CRC32";
+  for (const auto& [name, args] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"info-damaged", {"foos", "recording", "info", rec.string()}},
+           {"render-damaged", {"foos", "render", rec.string(), "--png", png.string()}},
+           {"replay-damaged", {"foos", "replay", rec.string(), "--dry-run"}}}) {
+    auto p = spawn(name, args);
+    EXPECT_EQ(p->wait(std::chrono::seconds(20)), 1) << name << ": " << p->output();
+    EXPECT_NE(p->output().find(where), std::string::npos) << name << ": " << p->output();
+  }
+}
+
+// A FOOSREC1 (protobuf) recording: render and replay refuse it naming its format and the
+// converter; foos recording convert makes a FOOSREC2 file of it that replay reads.
+TEST_F(RecorderProcesses, OldRecordingIsRefusedAndConverted) {
+  start(kDomain + 2, "rec-old-format");
+  const fs::path old_rec = dir_ / "old.rec", new_rec = dir_ / "new.rec";
+  {
+    recording::pb::Header h;
+    h.set_schema_version(recording::legacy::kSchemaVersion);
+    h.set_table_id("table-7");
+    for (const recording::TopicInfo& t : recording::test::test_header().topics)
+      h.add_topics(t.topic);
+    recording::legacy::RecordingWriter w(old_rec.string(), h);
+    for (const recording::test::Expected& e : recording::test::samples_of_every_type(10)) {
+      recording::pb::Sample s;
+      s.set_receive_unix_s(e.unix_s);
+      s.set_receive_monotonic_s(e.monotonic_s);
+      s.set_topic(e.topic);
+      recording::legacy::set_payload(s, e.payload);
+      w.write(s);
+    }
+  }
+  const std::string refusal = old_rec.string() +
+                              " is a FOOSREC1 (protobuf) recording; convert it with foos "
+                              "recording convert " +
+                              old_rec.string() + " NEW";
+  for (const auto& [name, args] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"render-old", {"foos", "render", old_rec.string(), "--png", (dir_ / "x.png").string()}},
+           {"replay-old", {"foos", "replay", old_rec.string(), "--dry-run"}}}) {
+    auto p = spawn(name, args);
+    EXPECT_EQ(p->wait(std::chrono::seconds(10)), 1) << name << ": " << p->output();
+    EXPECT_NE(p->output().find(refusal), std::string::npos) << name << ": " << p->output();
+  }
+  auto convert =
+      spawn("convert", {"foos", "recording", "convert", old_rec.string(), new_rec.string()});
+  ASSERT_EQ(convert->wait(std::chrono::seconds(10)), 0) << convert->output();
+  EXPECT_NE(convert->output().find("80 samples"), std::string::npos) << convert->output();
+  auto replay = spawn("replay-new", {"foos", "replay", new_rec.string(), "--dry-run"});
+  ASSERT_EQ(replay->wait(std::chrono::seconds(10)), 0) << replay->output();
+  EXPECT_NE(replay->output().find("80 samples"), std::string::npos) << replay->output();
+  EXPECT_NE(replay->output().find("foos/table_state: 10"), std::string::npos) << replay->output();
 }
 
 // SIGKILL mid-run (real-time clock, so samples keep coming): the file still reads, and its

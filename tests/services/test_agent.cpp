@@ -323,8 +323,8 @@ struct RecordingSummary {
   explicit RecordingSummary(const std::string& path) {
     std::fill(lo, lo + 8, 1e9), std::fill(hi, hi + 8, -1e9);
     recording::RecordingReader reader(path);
-    for (recording::pb::Sample s; reader.next(s);) {
-      const auto p = recording::payload_of(s);
+    for (recording::Sample s; reader.next(s);) {
+      const auto p = recording::decode(s);
       if (!p) continue;
       if (const auto* c = std::get_if<msg::RodCommands>(&*p)) {
         ++commands[c->agent_id()];

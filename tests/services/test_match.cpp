@@ -63,7 +63,7 @@ TEST_F(Match, LockstepMatchEndsWithGoalsAndTheRecordingHoldsEverySample) {
   };
   std::map<std::string, long long> recorded;
   recording::RecordingReader reader(out_ + "/match-t.rec");
-  for (recording::pb::Sample s; reader.next(s);) ++recorded[s.topic()];
+  for (recording::Sample s; reader.next(s);) ++recorded[s.topic];
   EXPECT_EQ(reader.end(), recording::RecordingReader::End::kClean) << reader.problem();
   for (const auto& [topic, n] : published) {
     EXPECT_GT(n, 0) << topic;

@@ -1,45 +1,174 @@
+// FOOSREC2 files (docs/spec.md section 6): ops framed with a length and a CRC32; the header,
+// then chunks of records, then the chunk index and a fixed-size footer that the magic ends.
 #include "foos/recording/recording.h"
 
 #include <fcntl.h>
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-#include <google/protobuf/util/delimited_message_util.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <bit>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
 namespace foos::recording {
 
-namespace gpio = google::protobuf::io;
-
 namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "the file is little-endian and written with memcpy");
 
 std::string os_error(const std::string& path, const std::string& what) {
   return path + ": " + what + ": " + std::strerror(errno);
 }
 
-void append_delimited(std::string& buffer, const google::protobuf::MessageLite& m) {
-  gpio::StringOutputStream out(&buffer);
-  if (!google::protobuf::util::SerializeDelimitedToZeroCopyStream(m, &out))
-    throw std::runtime_error("cannot serialize a recording record");
+std::string hex32(uint32_t v) {
+  char s[11];
+  std::snprintf(s, sizeof s, "0x%08x", v);
+  return s;
 }
 
-// The buffer is flushed before it grows past this, whatever the interval, to bound memory
+// Sealed ops are written once this much is waiting, whatever the interval, to bound memory
 // when samples arrive faster than the interval drains them.
 constexpr size_t kMaxBuffer = 4u << 20;
+// The footer's body: index offset, chunk count, record count (3 x u64).
+constexpr uint32_t kFooterBody = 24;
+constexpr uint64_t kFooterOp = kOpHeadBytes + kFooterBody + kOpCrcBytes;
+
+// --- little-endian encoding ---------------------------------------------------------------
+
+template <class T>
+void put(std::string& out, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  out.append(b, sizeof(T));
+}
+
+void put_string(std::string& out, std::string_view s) {
+  put<uint32_t>(out, static_cast<uint32_t>(s.size()));
+  out.append(s);
+}
+
+// Reads from a body; any read past its end throws Short, which the reader reports as a
+// damaged op (its CRC matched, so the writer wrote it that way: a bug, or a foreign writer).
+struct Short {};
+struct In {
+  std::string_view s;
+  size_t at = 0;
+  template <class T>
+  T get() {
+    if (s.size() - at < sizeof(T)) throw Short{};
+    T v;
+    std::memcpy(&v, s.data() + at, sizeof(T));
+    at += sizeof(T);
+    return v;
+  }
+  std::string_view bytes(size_t n) {
+    if (s.size() - at < n) throw Short{};
+    const std::string_view v = s.substr(at, n);
+    at += n;
+    return v;
+  }
+  std::string string() { return std::string(bytes(get<uint32_t>())); }
+  bool done() const { return at == s.size(); }
+};
+
+uint32_t crc_of(std::string_view op_without_crc) {
+  return static_cast<uint32_t>(::crc32(0L, reinterpret_cast<const Bytef*>(op_without_crc.data()),
+                                       static_cast<uInt>(op_without_crc.size())));
+}
+
+// Appends one whole op to `out`.
+void put_op(std::string& out, Op op, std::string_view body) {
+  const size_t start = out.size();
+  put<uint8_t>(out, static_cast<uint8_t>(op));
+  put<uint32_t>(out, static_cast<uint32_t>(body.size()));
+  out.append(body);
+  put<uint32_t>(out, crc_of(std::string_view(out).substr(start)));
+}
+
+std::string header_body(const Header& h) {
+  std::string b;
+  put<uint16_t>(b, h.format_version);
+  put_string(b, h.table_id);
+  put_string(b, h.table_config_yaml);
+  put<uint64_t>(b, h.seed);
+  put<double>(b, h.start_unix_s);
+  put<uint32_t>(b, static_cast<uint32_t>(h.command_line.size()));
+  for (const std::string& a : h.command_line) put_string(b, a);
+  put_string(b, h.idl_sha256);
+  put_string(b, h.idl_text);
+  put<uint32_t>(b, static_cast<uint32_t>(h.topics.size()));
+  for (const TopicInfo& t : h.topics) {
+    put_string(b, t.topic);
+    put_string(b, t.type);
+  }
+  return b;
+}
+
+Header parse_header(std::string_view body) {
+  In in{body};
+  Header h;
+  h.format_version = in.get<uint16_t>();
+  if (h.format_version > kFormatVersion) return h;  // the caller refuses it, naming the version
+  h.table_id = in.string();
+  h.table_config_yaml = in.string();
+  h.seed = in.get<uint64_t>();
+  h.start_unix_s = in.get<double>();
+  for (uint32_t n = in.get<uint32_t>(), i = 0; i < n; ++i) h.command_line.push_back(in.string());
+  h.idl_sha256 = in.string();
+  h.idl_text = in.string();
+  for (uint32_t n = in.get<uint32_t>(), i = 0; i < n; ++i) {
+    TopicInfo t;
+    t.topic = in.string();
+    t.type = in.string();
+    h.topics.push_back(std::move(t));
+  }
+  return h;
+}
+
+// A chunk's body: compression (0: none), record count, first and last receive times, its
+// topics; then the records.
+void put_chunk_head(std::string& b, const ChunkInfo& c) {
+  put<uint8_t>(b, 0);
+  put<uint32_t>(b, c.records);
+  put<double>(b, c.first_monotonic_s);
+  put<double>(b, c.last_monotonic_s);
+  put<uint16_t>(b, static_cast<uint16_t>(c.topics.size()));
+  for (uint16_t t : c.topics) put<uint16_t>(b, t);
+}
+
+// The index's entry for a chunk: offset and size, then what the chunk's head says.
+void put_index_entry(std::string& b, const ChunkInfo& c) {
+  put<uint64_t>(b, c.offset);
+  put<uint64_t>(b, c.bytes);
+  put<uint32_t>(b, c.records);
+  put<double>(b, c.first_monotonic_s);
+  put<double>(b, c.last_monotonic_s);
+  put<uint16_t>(b, static_cast<uint16_t>(c.topics.size()));
+  for (uint16_t t : c.topics) put<uint16_t>(b, t);
+}
+
+// A record: topic index (u16), receive monotonic and unix seconds (f64), CDR length (u32) and
+// bytes.
+constexpr size_t kRecordHead = 2 + 8 + 8 + 4;
 
 }  // namespace
 
 // --- RecordingWriter ------------------------------------------------------------------------
 
-RecordingWriter::RecordingWriter(const std::string& path, const pb::Header& header,
-                                 std::chrono::milliseconds flush_interval)
-    : path_(path), flush_interval_(flush_interval) {
+RecordingWriter::RecordingWriter(const std::string& path, const Header& header,
+                                 WriterOptions options)
+    : path_(path), options_(options), topics_(header.topics) {
+  if (topics_.size() > 0xFFFF) throw std::invalid_argument(path + ": more topics than 65535");
+  // A chunk's op then stays under kMaxOpBytes: under chunk_bytes, plus one record, plus its head.
+  if (options_.chunk_bytes > kMaxChunkBytes)
+    throw std::invalid_argument(path + ": chunks of " + std::to_string(options_.chunk_bytes) +
+                                " bytes; at most " + std::to_string(kMaxChunkBytes));
   // Its folder is made if missing (as `foos up` users expect of an OUT they name).
   if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) {
     std::error_code ec;
@@ -48,9 +177,11 @@ RecordingWriter::RecordingWriter(const std::string& path, const pb::Header& head
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(os_error(path, "cannot create the recording"));
-  buffer_.assign(kMagic, sizeof kMagic);
-  append_delimited(buffer_, header);
-  flush();
+  open_topics_.assign(topics_.size(), false);
+  out_.assign(kMagic, sizeof kMagic);
+  put_op(out_, Op::kHeader, header_body(header));
+  last_flush_ = std::chrono::steady_clock::now();
+  write_out();
 }
 
 RecordingWriter::~RecordingWriter() {
@@ -61,41 +192,112 @@ RecordingWriter::~RecordingWriter() {
   }
 }
 
-void RecordingWriter::write(const pb::Sample& sample) {
+void RecordingWriter::write(size_t topic, double receive_monotonic_s, double receive_unix_s,
+                            std::string_view cdr) {
   if (fd_ < 0) throw std::logic_error(path_ + ": write after close");
-  append_delimited(buffer_, sample);
+  if (topic >= topics_.size())
+    throw std::invalid_argument(path_ + ": topic index " + std::to_string(topic) +
+                                " is not in the header's " + std::to_string(topics_.size()));
+  if (cdr.size() > kMaxRecordBytes)
+    throw std::invalid_argument(path_ + ": a sample of " + topics_[topic].topic + " of " +
+                                std::to_string(cdr.size()) + " bytes is over the limit");
+  // A chunk spans at most chunk_span_s of receive time: sealed before a record beyond it.
+  if (open_.records > 0 && receive_monotonic_s - open_.first_monotonic_s >= options_.chunk_span_s)
+    seal_chunk();
+  if (open_.records == 0) open_.first_monotonic_s = receive_monotonic_s;
+  open_.last_monotonic_s = receive_monotonic_s;
+  ++open_.records;
+  open_topics_[topic] = true;
+  put<uint16_t>(chunk_, static_cast<uint16_t>(topic));
+  put<double>(chunk_, receive_monotonic_s);
+  put<double>(chunk_, receive_unix_s);
+  put<uint32_t>(chunk_, static_cast<uint32_t>(cdr.size()));
+  chunk_.append(cdr);
   ++samples_;
-  if (buffer_.size() >= kMaxBuffer)
+  if (chunk_.size() >= options_.chunk_bytes) seal_chunk();
+  if (out_.size() >= kMaxBuffer)
     flush();
   else
     flush_if_due();
 }
 
+void RecordingWriter::write(const Sample& s) {
+  for (size_t i = 0; i < topics_.size(); ++i) {
+    if (topics_[i].topic != s.topic) continue;
+    if (topics_[i].type != s.type)
+      throw std::invalid_argument(path_ + ": a sample of type " + s.type + " on " + s.topic +
+                                  ", which the header gives type " + topics_[i].type);
+    write(i, s.receive_monotonic_s, s.receive_unix_s, s.cdr);
+    return;
+  }
+  throw std::invalid_argument(path_ + ": topic " + s.topic + " is not in the header");
+}
+
+void RecordingWriter::seal_chunk() {
+  if (open_.records == 0) return;
+  open_.topics.clear();
+  for (size_t i = 0; i < open_topics_.size(); ++i)
+    if (open_topics_[i]) open_.topics.push_back(static_cast<uint16_t>(i));
+  std::string body;
+  body.reserve(chunk_.size() + 32 + 2 * open_.topics.size());
+  put_chunk_head(body, open_);
+  body += chunk_;
+  open_.offset = bytes_ + out_.size();
+  const size_t before = out_.size();
+  put_op(out_, Op::kChunk, body);
+  open_.bytes = out_.size() - before;
+  index_.push_back(open_);
+  open_ = ChunkInfo{};
+  open_topics_.assign(topics_.size(), false);
+  chunk_.clear();
+}
+
 void RecordingWriter::flush_if_due() {
-  if (!buffer_.empty() && std::chrono::steady_clock::now() - last_flush_ >= flush_interval_)
+  if ((open_.records > 0 || !out_.empty()) &&
+      std::chrono::steady_clock::now() - last_flush_ >= options_.flush_interval)
     flush();
 }
 
 void RecordingWriter::flush() {
   last_flush_ = std::chrono::steady_clock::now();
   if (fd_ < 0) return;
+  seal_chunk();
+  write_out();
+}
+
+void RecordingWriter::write_out() {
   size_t done = 0;
-  while (done < buffer_.size()) {
-    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+  while (done < out_.size()) {
+    const ssize_t n = ::write(fd_, out_.data() + done, out_.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
-      buffer_.erase(0, done);
+      out_.erase(0, done);
+      bytes_ += done;
       throw std::runtime_error(os_error(path_, "cannot write the recording"));
     }
     done += static_cast<size_t>(n);
   }
   bytes_ += done;
-  buffer_.clear();
+  out_.clear();
 }
 
 void RecordingWriter::close() {
   if (fd_ < 0) return;
   flush();
+  // The index, then the footer that points at it, then the magic again: a reader finds the
+  // footer at a fixed distance from the end.
+  const uint64_t index_at = bytes_;
+  std::string body;
+  put<uint32_t>(body, static_cast<uint32_t>(index_.size()));
+  for (const ChunkInfo& c : index_) put_index_entry(body, c);
+  put_op(out_, Op::kIndex, body);
+  body.clear();
+  put<uint64_t>(body, index_at);
+  put<uint64_t>(body, index_.size());
+  put<uint64_t>(body, samples_);
+  put_op(out_, Op::kFooter, body);
+  out_.append(kMagic, sizeof kMagic);
+  write_out();
   const int fd = fd_;
   fd_ = -1;
   if (::close(fd) != 0) throw std::runtime_error(os_error(path_, "cannot close the recording"));
@@ -103,92 +305,282 @@ void RecordingWriter::close() {
 
 // --- RecordingReader ------------------------------------------------------------------------
 
-struct RecordingReader::Stream {
-  int fd;
-  gpio::FileInputStream in;
-  explicit Stream(int f) : fd(f), in(f) { in.SetCloseOnDelete(true); }
-  // True when no byte is left, without consuming any.
-  bool at_end() {
-    const void* data = nullptr;
-    int size = 0;
-    while (in.Next(&data, &size)) {
-      if (size > 0) {
-        in.BackUp(size);
-        return false;
-      }
-    }
-    return true;
-  }
-  uint64_t file_size() const {
-    struct stat st {};
-    return ::fstat(fd, &st) == 0 ? static_cast<uint64_t>(st.st_size) : 0;
-  }
-};
+namespace {
 
-RecordingReader::RecordingReader(const std::string& path) : path_(path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw std::runtime_error(os_error(path, "cannot open the recording"));
-  stream_ = std::make_unique<Stream>(fd);
-  // One CodedInputStream per record, as protobuf advises for long streams: its byte limit
-  // then applies to a record, not to the whole file.
-  gpio::CodedInputStream in(&stream_->in);
-  std::string magic;
-  if (!in.ReadString(&magic, sizeof kMagic) || magic != std::string(kMagic, sizeof kMagic))
-    throw std::runtime_error(path + ": not a Foos recording (it does not start with " +
-                             std::string(kMagic, sizeof kMagic) + ")");
-  uint32_t size = 0;
-  if (!in.ReadVarint32(&size) || size > kMaxRecordBytes || !in.ReadString(&scratch_, size) ||
-      !header_.ParseFromString(scratch_))
-    throw std::runtime_error(path + ": the recording's header is cut or corrupt");
-  if (header_.schema_version() > kSchemaVersion)
-    throw std::runtime_error(path + ": schema version " + std::to_string(header_.schema_version()) +
-                             " is newer than this build reads (" + std::to_string(kSchemaVersion) +
-                             ")");
-  offset_ = static_cast<uint64_t>(in.CurrentPosition());
+// What the first bytes are, for a refusal: quoted, with bytes that are not printable ASCII as
+// \xNN.
+std::string describe_start(const std::string& b) {
+  if (b.empty()) return "it is empty";
+  std::string s = "it starts with \"";
+  for (unsigned char c : b) {
+    if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\') {
+      s += static_cast<char>(c);
+    } else {
+      char h[5];
+      std::snprintf(h, sizeof h, "\\x%02x", c);
+      s += h;
+    }
+  }
+  return s + "\"";
 }
 
-RecordingReader::~RecordingReader() = default;
+bool read_at(int fd, uint64_t at, size_t n, std::string& out) {
+  out.resize(n);
+  size_t done = 0;
+  while (done < n) {
+    const ssize_t r = ::pread(fd, out.data() + done, n - done, static_cast<off_t>(at + done));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    done += static_cast<size_t>(r);
+  }
+  return true;
+}
+
+const char* op_name(uint8_t op) {
+  switch (static_cast<Op>(op)) {
+    case Op::kHeader:
+      return "header";
+    case Op::kChunk:
+      return "chunk";
+    case Op::kIndex:
+      return "index";
+    case Op::kFooter:
+      return "footer";
+  }
+  return "op";
+}
+
+}  // namespace
+
+RecordingReader::RecordingReader(const std::string& path) : path_(path) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error(os_error(path, "cannot open the recording"));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) throw std::runtime_error(os_error(path, "cannot stat the recording"));
+  size_ = static_cast<uint64_t>(st.st_size);
+  std::string magic;
+  read_at(fd_, 0, std::min<uint64_t>(size_, sizeof kMagic), magic);
+  if (magic == std::string(kLegacyMagic, sizeof kLegacyMagic))
+    throw std::runtime_error(path +
+                             " is a FOOSREC1 (protobuf) recording; convert it with foos "
+                             "recording convert " +
+                             path + " NEW");
+  if (magic != std::string(kMagic, sizeof kMagic))
+    throw std::runtime_error(path + ": not a Foos recording: " + describe_start(magic) +
+                             ", and a recording starts with FOOSREC2");
+  Op op{};
+  std::string body;
+  uint64_t op_bytes = 0;
+  if (!read_op(sizeof kMagic, op, body, op_bytes, true))
+    throw std::runtime_error(path + ": the header is unreadable: " + problem_);
+  if (op != Op::kHeader) throw std::runtime_error(path + ": the op at byte 8 is not the header");
+  try {
+    header_ = parse_header(body);
+  } catch (const Short&) {
+    throw std::runtime_error(path + ": the header at byte 8 is shorter than its fields");
+  }
+  if (header_.format_version > kFormatVersion)
+    throw std::runtime_error(path + ": format version " + std::to_string(header_.format_version) +
+                             " is newer than this build reads (" + std::to_string(kFormatVersion) +
+                             ")");
+  offset_ = sizeof kMagic + op_bytes;
+  read_index();
+}
+
+RecordingReader::~RecordingReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
 
 void RecordingReader::stop(End end, const std::string& what) {
   end_ = end;
   problem_ = path_ + ": " + what;
 }
 
-bool RecordingReader::next(pb::Sample& sample) {
-  if (end_ != End::kNotYet) return false;
-  if (stream_->at_end()) {
-    end_ = End::kClean;
+// One op at `at`, its CRC checked. False (with problem_ set, and at_open: without ending the
+// iteration) when it is cut by the end of the file or damaged.
+bool RecordingReader::read_op(uint64_t at, Op& op, std::string& body, uint64_t& op_bytes,
+                              bool at_open) {
+  const std::string where = " at byte " + std::to_string(at);
+  auto fail = [&](End end, const std::string& what) {
+    if (at_open)  // the caller reports it; nothing is "ignored" there
+      problem_ = what.substr(
+          0, what.rfind("; ignored") == std::string::npos ? what.size() : what.rfind("; ignored"));
+    else
+      stop(end, what);
     return false;
-  }
-  const std::string at = " at byte " + std::to_string(offset_);
-  gpio::CodedInputStream in(&stream_->in);
-  uint32_t size = 0;
-  if (!in.ReadVarint32(&size)) {
-    stop(End::kTruncated, "the last record is cut inside its length" + at + "; ignored");
-    return false;
-  }
-  if (size > kMaxRecordBytes) {
-    stop(End::kCorrupt, "record" + at + " claims " + std::to_string(size) +
-                            " bytes, more than any sample; the rest of the file is unread");
-    return false;
-  }
-  const uint64_t body_at = offset_ + static_cast<uint64_t>(in.CurrentPosition());
-  if (!in.ReadString(&scratch_, static_cast<int>(size))) {
-    const uint64_t file_size = stream_->file_size();
-    const uint64_t have = file_size > body_at ? file_size - body_at : 0;
-    stop(End::kTruncated, "the last record" + at + " is cut (" + std::to_string(have) + " of " +
-                              std::to_string(size) +
-                              " bytes; its writer was probably killed); ignored");
-    return false;
-  }
-  if (!sample.ParseFromString(scratch_)) {
-    stop(End::kCorrupt,
-         "record" + at + " does not parse as a sample; the rest of the file is unread");
-    return false;
-  }
-  offset_ += static_cast<uint64_t>(in.CurrentPosition());
-  ++samples_read_;
+  };
+  // A closed file (it has its index) cannot be cut: what looks cut there is damage.
+  const End cut = has_index_ ? End::kCorrupt : End::kTruncated;
+  std::string head;
+  if (size_ - at < kOpHeadBytes || !read_at(fd_, at, kOpHeadBytes, head))
+    return fail(cut, "the op" + where + " is cut inside its head (its writer was probably " +
+                         "killed); ignored");
+  const auto code = static_cast<uint8_t>(head[0]);
+  uint32_t length = 0;
+  std::memcpy(&length, head.data() + 1, 4);
+  const std::string what = op_name(code) + where;
+  if (length > kMaxOpBytes)
+    return fail(End::kCorrupt, what + " claims " + std::to_string(length) +
+                                   " bytes, more than any op; the rest of the file is unread");
+  op_bytes = kOpHeadBytes + length + kOpCrcBytes;
+  if (size_ - at < op_bytes)
+    return fail(cut, "the last " + what + " is cut (" + std::to_string(size_ - at) + " of " +
+                         std::to_string(op_bytes) +
+                         " bytes; its writer was probably killed); ignored");
+  std::string whole;
+  if (!read_at(fd_, at, op_bytes, whole))
+    return fail(End::kCorrupt, what + ": " + std::strerror(errno));
+  uint32_t stored = 0;
+  std::memcpy(&stored, whole.data() + kOpHeadBytes + length, 4);
+  const uint32_t computed = crc_of(std::string_view(whole).substr(0, kOpHeadBytes + length));
+  if (stored != computed)
+    return fail(End::kCorrupt, what + " is damaged: CRC32 " + hex32(computed) + ", stored " +
+                                   hex32(stored) + "; the rest of the file is unread");
+  op = static_cast<Op>(code);
+  body.assign(whole, kOpHeadBytes, length);
   return true;
+}
+
+// The footer sits right before the closing magic and points at the index; either missing or
+// damaged leaves has_index_ false, and next() scans (and reports damage where it meets it).
+void RecordingReader::read_index() {
+  if (size_ < offset_ + kFooterOp + sizeof kMagic) return;
+  std::string tail;
+  if (!read_at(fd_, size_ - sizeof kMagic, sizeof kMagic, tail) ||
+      tail != std::string(kMagic, sizeof kMagic))
+    return;
+  const std::string saved = problem_;
+  Op op{};
+  std::string body;
+  uint64_t op_bytes = 0;
+  const uint64_t footer_at = size_ - sizeof kMagic - kFooterOp;
+  if (!read_op(footer_at, op, body, op_bytes, true) || op != Op::kFooter ||
+      body.size() != kFooterBody) {
+    problem_ = saved;
+    return;
+  }
+  In f{body};
+  const auto index_at = f.get<uint64_t>();
+  if (index_at < offset_ || index_at >= footer_at || !read_op(index_at, op, body, op_bytes, true) ||
+      op != Op::kIndex || index_at + op_bytes != footer_at) {
+    problem_ = saved;
+    return;
+  }
+  try {
+    In in{body};
+    std::vector<ChunkInfo> index(in.get<uint32_t>());
+    for (ChunkInfo& c : index) {
+      c.offset = in.get<uint64_t>();
+      c.bytes = in.get<uint64_t>();
+      c.records = in.get<uint32_t>();
+      c.first_monotonic_s = in.get<double>();
+      c.last_monotonic_s = in.get<double>();
+      c.topics.resize(in.get<uint16_t>());
+      for (uint16_t& t : c.topics) t = in.get<uint16_t>();
+    }
+    if (!in.done()) throw Short{};
+    index_ = std::move(index);
+    has_index_ = true;
+    data_end_ = index_at;
+  } catch (const Short&) {
+    problem_ = saved;
+  }
+}
+
+bool RecordingReader::enter_chunk(uint64_t at, uint64_t op_bytes) {
+  try {
+    In in{chunk_};
+    const auto compression = in.get<uint8_t>();
+    if (compression != 0) {
+      stop(End::kCorrupt, "chunk at byte " + std::to_string(at) + " has compression " +
+                              std::to_string(compression) +
+                              ", which this build does not know; the rest of the file is unread");
+      return false;
+    }
+    ChunkInfo c;
+    c.offset = at;
+    c.bytes = op_bytes;
+    c.records = in.get<uint32_t>();
+    c.first_monotonic_s = in.get<double>();
+    c.last_monotonic_s = in.get<double>();
+    c.topics.resize(in.get<uint16_t>());
+    for (uint16_t& t : c.topics) t = in.get<uint16_t>();
+    cursor_ = in.at;
+    left_ = c.records;
+    chunk_at_ = at;
+    chunks_read_.push_back(std::move(c));
+    return true;
+  } catch (const Short&) {
+    stop(End::kCorrupt, "chunk at byte " + std::to_string(at) +
+                            " is shorter than its head; the rest of the file is unread");
+    return false;
+  }
+}
+
+bool RecordingReader::next(Sample& s) {
+  while (end_ == End::kNotYet) {
+    if (left_ > 0) {
+      In in{chunk_, cursor_};
+      try {
+        const auto topic = in.get<uint16_t>();
+        if (topic >= header_.topics.size()) throw Short{};
+        s.receive_monotonic_s = in.get<double>();
+        s.receive_unix_s = in.get<double>();
+        const std::string_view cdr = in.bytes(in.get<uint32_t>());
+        s.topic = header_.topics[topic].topic;
+        s.type = header_.topics[topic].type;
+        s.cdr.assign(cdr);
+      } catch (const Short&) {
+        stop(End::kCorrupt, "chunk at byte " + std::to_string(chunk_at_) + ": record " +
+                                std::to_string(chunks_read_.back().records - left_) +
+                                " runs past the chunk or names no topic of the header; the rest "
+                                "of the file is unread");
+        return false;
+      }
+      cursor_ = in.at;
+      --left_;
+      ++samples_read_;
+      return true;
+    }
+    if (cursor_ != 0 && cursor_ != chunk_.size()) {
+      stop(End::kCorrupt, "chunk at byte " + std::to_string(chunk_at_) +
+                              " has bytes after its last record; the rest of the file is unread");
+      return false;
+    }
+    cursor_ = 0;
+    if (offset_ == size_ || (has_index_ && offset_ == data_end_)) {
+      if (has_index_) {
+        end_ = End::kClean;
+      } else {
+        stop(End::kTruncated, "ends after " + std::to_string(chunks_read_.size()) +
+                                  " chunks without its index (its writer did not close it, "
+                                  "probably killed); every whole chunk was read");
+      }
+      return false;
+    }
+    Op op{};
+    uint64_t op_bytes = 0;
+    const uint64_t at = offset_;
+    if (!read_op(at, op, chunk_, op_bytes, false)) return false;
+    offset_ += op_bytes;
+    if (op == Op::kChunk) {
+      if (!enter_chunk(at, op_bytes)) return false;
+    } else if (op == Op::kIndex || op == Op::kFooter) {
+      // Without has_index_ the footer was unreadable; the index and footer themselves passed
+      // their CRC, so a damaged end of the file shows only as a missing index.
+      if (op == Op::kFooter) {
+        stop(End::kTruncated, "its index or footer does not read; every chunk before byte " +
+                                  std::to_string(at) + " was read");
+        return false;
+      }
+    } else if (op == Op::kHeader) {
+      stop(End::kCorrupt,
+           "a second header at byte " + std::to_string(at) + "; the rest of the file is unread");
+      return false;
+    }
+    // Another opcode: a later format's addition that this build skips.
+  }
+  return false;
 }
 
 }  // namespace foos::recording

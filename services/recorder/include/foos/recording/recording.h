@@ -1,132 +1,229 @@
-// Recording files of DDS traffic (recording.proto): the writer foos-recorder uses, the reader
-// `foos replay` and `foos render` use, and the conversion between the topic types
-// (idl/foos.idl) and their protobuf mirrors. No DDS here: a recording is read without a bus.
+// Recording files of DDS traffic (format FOOSREC2, docs/spec.md section 6): the writer
+// foos-recorder uses and the reader `foos replay`, `foos render` and the tests use. A sample is
+// stored as it was on the wire, its CDR bytes as the topic type's generated PubSubType
+// serializes them, in chunks that each carry a CRC32, with an index of the chunks at the end.
+// No DDS here: a recording is read without a bus. The older protobuf format (FOOSREC1) is read
+// only by foos/recording/legacy.h, to convert it.
 #pragma once
 
 #include <foos.h>
-#include <recording.pb.h>
 
 #include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <variant>
+#include <vector>
 
 namespace foos::recording {
 
-// The first 8 bytes of every recording; the digit is the container format, not the schema.
-inline constexpr char kMagic[8] = {'F', 'O', 'O', 'S', 'R', 'E', 'C', '1'};
-inline constexpr uint32_t kSchemaVersion = 1;
-// No sample comes near this (a table_state with 256 events is ~15 kB); a larger length is
-// corruption, refused before allocating for it.
+// The first 8 bytes of every recording, and its last 8 when the writer closed it. The digit
+// is the container format.
+inline constexpr char kMagic[8] = {'F', 'O', 'O', 'S', 'R', 'E', 'C', '2'};
+// The protobuf format this one replaces (foos/recording/legacy.h converts it).
+inline constexpr char kLegacyMagic[8] = {'F', 'O', 'O', 'S', 'R', 'E', 'C', '1'};
+// Bumped only when a reader of the old version would misread the new file.
+inline constexpr uint16_t kFormatVersion = 1;
+// No sample comes near this (a table_state with 256 events is 10,708 bytes of CDR, as
+// getCdrSerializedSize() + 4 says for table id "table-1"); a larger length is
+// corruption, refused before allocating for it. A chunk is sealed once over its size (at most
+// kMaxChunkBytes), so an op (below) holds less than one such sample more than that.
 inline constexpr uint32_t kMaxRecordBytes = 64u << 20;
+inline constexpr uint32_t kMaxChunkBytes = 32u << 20;
+inline constexpr uint32_t kMaxOpBytes = 2 * kMaxRecordBytes;
 
-// --- IDL <-> protobuf ----------------------------------------------------------------------
-// Field by field. Reading back, a repeated field shorter than the IDL array leaves the rest
-// zero and a longer one is cut to the array, so a file from a foreign writer cannot overflow.
-pb::TableState to_proto(const msg::TableState& m);
-pb::RodFeedback to_proto(const msg::RodFeedback& m);
-pb::BallEstimate to_proto(const msg::BallEstimate& m);
-pb::RodCommands to_proto(const msg::RodCommands& m);
-pb::MotorCommand to_proto(const msg::MotorCommand& m);
-pb::MatchState to_proto(const msg::MatchState& m);
-pb::SimControl to_proto(const msg::SimControl& m);
-pb::Diagnostics to_proto(const msg::Diagnostics& m);
+// Every part of the file after the magic is an op: opcode (1 byte), body length (u32), body,
+// CRC32 (zlib's) of opcode, length and body. Little-endian throughout.
+enum class Op : uint8_t { kHeader = 0x01, kChunk = 0x02, kIndex = 0x03, kFooter = 0x04 };
+inline constexpr size_t kOpHeadBytes = 5;  // opcode and length
+inline constexpr size_t kOpCrcBytes = 4;
 
-msg::TableState from_proto(const pb::TableState& p);
-msg::RodFeedback from_proto(const pb::RodFeedback& p);
-msg::BallEstimate from_proto(const pb::BallEstimate& p);
-msg::RodCommands from_proto(const pb::RodCommands& p);
-msg::MotorCommand from_proto(const pb::MotorCommand& p);
-msg::MatchState from_proto(const pb::MatchState& p);
-msg::SimControl from_proto(const pb::SimControl& p);
-msg::Diagnostics from_proto(const pb::Diagnostics& p);
+// The schema this build's idl/foos.idl is: its SHA-256 (hex) and its text, both taken by CMake
+// when the build is configured.
+const std::string& build_idl_sha256();
+const std::string& build_idl_text();
 
+// --- the topic types -------------------------------------------------------------------------
 // Any recorded topic type.
 using Payload = std::variant<msg::TableState, msg::RodFeedback, msg::BallEstimate, msg::RodCommands,
                              msg::MotorCommand, msg::MatchState, msg::SimControl, msg::Diagnostics>;
-void set_payload(pb::Sample& sample, const Payload& payload);
-// Empty when the sample carries no payload this build knows (written by a newer schema).
-std::optional<Payload> payload_of(const pb::Sample& sample);
+// The name a type is registered under on the bus (its PubSubType's getName(), which is also
+// what a recording's header gives per topic), e.g. "foos::msg::TableState".
+template <class T>
+const std::string& type_name();
+const std::string& type_name_of(const Payload& payload);
+// The serialized payload as DDS puts it on the wire (the 4-byte encapsulation, then CDR),
+// made by the type's generated PubSubType. Replaces `cdr`.
+template <class T>
+void encode(const T& m, std::string& cdr);
+void encode(const Payload& payload, std::string& cdr);
+// False when the bytes do not deserialize as T.
+template <class T>
+bool decode(std::string_view cdr, T& m);
 std::string& table_id_of(Payload& payload);
 const std::string& table_id_of(const Payload& payload);
 
+// --- the file's parts ------------------------------------------------------------------------
+struct TopicInfo {
+  std::string topic;  // "foos/table_state", "foos/home/rod_command", ...
+  std::string type;   // type_name<T>(): "foos::msg::TableState", ...
+};
+
+struct Header {
+  uint16_t format_version = kFormatVersion;
+  std::string table_id;
+  std::string table_config_yaml;          // the table file's text; empty: the default table
+  uint64_t seed = 0;                      // mechanical-error seed the table model was built with
+  double start_unix_s = 0;                // wall clock when recording started
+  std::vector<std::string> command_line;  // the recorder's argv
+  std::string idl_sha256;                 // of the writer's idl/foos.idl (build_idl_sha256())
+  std::string idl_text;                   // and its text
+  std::vector<TopicInfo> topics;          // a record names its topic by index in this list
+};
+
+// One DDS sample received.
+struct Sample {
+  double receive_unix_s = 0;       // wall clock at reception
+  double receive_monotonic_s = 0;  // steady clock at reception, since the recording started
+  std::string topic;
+  std::string type;
+  std::string cdr;  // as on the wire: see encode()
+};
+
+// Empty when the sample's type is none this build knows; throws std::runtime_error naming the
+// topic when its bytes do not deserialize as its type.
+std::optional<Payload> decode(const Sample& sample);
+
+// A chunk as the index (or a reader's scan) describes it.
+struct ChunkInfo {
+  uint64_t offset = 0;  // of its opcode byte in the file
+  uint64_t bytes = 0;   // the whole op: opcode, length, body, CRC
+  uint32_t records = 0;
+  double first_monotonic_s = 0, last_monotonic_s = 0;  // of its first and last record
+  std::vector<uint16_t> topics;                        // indices into Header::topics, ascending
+  bool operator==(const ChunkInfo&) const = default;
+};
+
 // --- writing ---------------------------------------------------------------------------------
-// Appends samples through a buffer that reaches the OS (write(2)) at least every
-// `flush_interval`: a process killed with SIGKILL then loses only what it received in the last
-// interval, since the kernel keeps what was written. Not thread-safe: one thread writes.
+struct WriterOptions {
+  // Wall time between writes to the OS: a process killed with SIGKILL loses at most what it
+  // received in the last interval (and its index: a reader then scans), since the kernel keeps
+  // what was written. Each write ends with a whole chunk.
+  std::chrono::milliseconds flush_interval{250};
+  // A chunk is sealed when its records reach this many bytes (at most kMaxChunkBytes) or span
+  // this much receive time, whichever first, or at a flush.
+  size_t chunk_bytes = 256u << 10;
+  double chunk_span_s = 0.25;
+};
+
+// Appends samples to chunks and chunks to the file. Not thread-safe: one thread writes.
 class RecordingWriter {
  public:
   // Creates (truncates) the file and writes the magic and header at once, so even a recorder
   // killed right away leaves a readable file. Throws std::runtime_error naming the path.
-  RecordingWriter(const std::string& path, const pb::Header& header,
-                  std::chrono::milliseconds flush_interval = std::chrono::milliseconds(250));
+  RecordingWriter(const std::string& path, const Header& header, WriterOptions options = {});
   ~RecordingWriter();  // closes; an error there is lost, so call close() to see it
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
-  // Buffers one sample; flushes when the interval has passed or the buffer is large. Throws
-  // std::runtime_error (with the path) when the OS refuses a write.
-  void write(const pb::Sample& sample);
+  // Buffers one sample of header.topics[topic] (its cdr as encode() makes it); flushes when the
+  // interval has passed or the buffer is large. Throws std::runtime_error (with the path) when
+  // the OS refuses a write, std::invalid_argument for a topic index not in the header.
+  void write(size_t topic, double receive_monotonic_s, double receive_unix_s, std::string_view cdr);
+  // The same by the sample's topic name, which must be in the header with the same type.
+  void write(const Sample& sample);
   // For the writer's idle moments: without it the last samples before a quiet spell would sit
   // in the buffer until the next one arrives.
   void flush_if_due();
+  // Seals the open chunk and writes every sealed one.
   void flush();
+  // Flushes, then writes the index and the footer, and closes.
   void close();
 
   uint64_t samples() const { return samples_; }
-  uint64_t bytes() const { return bytes_; }  // in the file, magic and header included
+  uint64_t bytes() const { return bytes_; }  // in the file, magic, header and index included
+  uint64_t chunks() const { return index_.size(); }
   const std::string& path() const { return path_; }
 
  private:
+  void seal_chunk();
+  void write_out();
+
   std::string path_;
   int fd_ = -1;
-  std::string buffer_;
-  std::chrono::milliseconds flush_interval_;
+  WriterOptions options_;
+  std::vector<TopicInfo> topics_;
+  std::string out_;    // sealed ops not yet written
+  std::string chunk_;  // the open chunk's records
+  ChunkInfo open_;     // and what the index will say of it
+  std::vector<bool> open_topics_;
+  std::vector<ChunkInfo> index_;
   std::chrono::steady_clock::time_point last_flush_;
   uint64_t samples_ = 0;
   uint64_t bytes_ = 0;
 };
 
 // --- reading ---------------------------------------------------------------------------------
-// Iterates a recording's samples. A file that ends inside a record (its writer was killed while
-// writing) reads up to the last whole record: the cut record is ignored and reported, not an
-// error. A record that is whole but does not parse ends the iteration too, reported as corrupt.
+// Iterates a recording's samples chunk by chunk, checking each chunk's CRC before using it. A
+// file without its index and footer (its writer was killed) reads up to its last whole chunk:
+// that is reported, not an error. A chunk that fails its CRC or does not parse ends the
+// iteration as corrupt, with the chunk's offset.
 class RecordingReader {
  public:
   enum class End { kNotYet, kClean, kTruncated, kCorrupt };
 
-  // Reads the magic and the header; throws std::runtime_error naming the path when the file
-  // cannot be opened, is not a recording, has a cut header or a newer schema version.
+  // Reads the magic and the header, and the index when the file has one; throws
+  // std::runtime_error naming the path when the file cannot be opened, is a FOOSREC1
+  // (protobuf) recording, is no recording at all (naming what it starts with), has a cut or
+  // damaged header or a newer format version.
   explicit RecordingReader(const std::string& path);
   ~RecordingReader();
   RecordingReader(const RecordingReader&) = delete;
   RecordingReader& operator=(const RecordingReader&) = delete;
 
-  const pb::Header& header() const { return header_; }
+  const Header& header() const { return header_; }
+  // True when the recording was made from this build's idl/foos.idl.
+  bool same_idl() const { return header_.idl_sha256 == build_idl_sha256(); }
   // The next sample; false at the end of the samples, whatever the end was (see end()).
-  bool next(pb::Sample& sample);
+  bool next(Sample& sample);
 
   End end() const { return end_; }
   bool truncated() const { return end_ == End::kTruncated; }
+  bool corrupt() const { return end_ == End::kCorrupt; }
   // Empty, or what ended the file early and where, for a message to the user.
   const std::string& problem() const { return problem_; }
   uint64_t samples_read() const { return samples_read_; }
-  uint64_t offset() const { return offset_; }  // of the next record
+
+  // The writer's index of chunks, read at open; empty when the file has none (not closed).
+  bool has_index() const { return has_index_; }
+  const std::vector<ChunkInfo>& index() const { return index_; }
+  // The chunks next() went through so far (with has_index(), the same as the index).
+  const std::vector<ChunkInfo>& chunks_read() const { return chunks_read_; }
 
  private:
   void stop(End end, const std::string& what);
+  bool read_op(uint64_t at, Op& op, std::string& body, uint64_t& op_bytes, bool at_open);
+  void read_index();
+  bool enter_chunk(uint64_t at, uint64_t op_bytes);
 
   std::string path_;
-  struct Stream;
-  std::unique_ptr<Stream> stream_;
-  pb::Header header_;
+  int fd_ = -1;
+  uint64_t size_ = 0;
+  Header header_;
+  bool has_index_ = false;
+  std::vector<ChunkInfo> index_;
+  std::vector<ChunkInfo> chunks_read_;
+  uint64_t offset_ = 0;    // of the next op
+  uint64_t data_end_ = 0;  // with has_index_: where the chunks end (the index's offset)
+  std::string chunk_;      // the current chunk's body
+  size_t cursor_ = 0;      // of the next record in chunk_
+  uint32_t left_ = 0;      // records left in chunk_
+  uint64_t chunk_at_ = 0;
   End end_ = End::kNotYet;
   std::string problem_;
-  std::string scratch_;
   uint64_t samples_read_ = 0;
-  uint64_t offset_ = 0;
 };
 
 }  // namespace foos::recording

@@ -1,12 +1,12 @@
-// IDL <-> protobuf, field by field in the order of idl/foos.idl. A new IDL field needs a line
-// in both directions here and a field in recording.proto; the round-trip test catches a
-// forgotten direction only for the fields it sets, so set the new one there too.
+// FOOSREC1: IDL <-> protobuf, field by field in the order of idl/foos.idl, for converting old
+// recordings (and for tests that make them). A new IDL field needs nothing here: FOOSREC1 files
+// were written before it, and converting leaves it at its default.
 #include <algorithm>
 #include <array>
 
-#include "foos/recording/recording.h"
+#include "foos/recording/legacy.h"
 
-namespace foos::recording {
+namespace foos::recording::legacy {
 
 namespace {
 
@@ -409,12 +409,4 @@ std::optional<Payload> payload_of(const pb::Sample& s) {
   return std::nullopt;
 }
 
-std::string& table_id_of(Payload& payload) {
-  return std::visit([](auto& m) -> std::string& { return m.table_id(); }, payload);
-}
-
-const std::string& table_id_of(const Payload& payload) {
-  return std::visit([](const auto& m) -> const std::string& { return m.table_id(); }, payload);
-}
-
-}  // namespace foos::recording
+}  // namespace foos::recording::legacy

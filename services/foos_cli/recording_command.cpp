@@ -1,0 +1,103 @@
+#include "recording_command.h"
+
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "foos/recording/legacy.h"
+#include "foos/recording/recording.h"
+
+namespace foos::cli {
+
+namespace {
+
+int convert(const std::string& from, const std::string& to) {
+  const recording::legacy::ConvertResult r = recording::legacy::convert(from, to);
+  std::printf("%s: %llu samples in %llu chunks, %llu bytes (from %s)\n", to.c_str(),
+              static_cast<unsigned long long>(r.samples), static_cast<unsigned long long>(r.chunks),
+              static_cast<unsigned long long>(r.bytes), from.c_str());
+  if (r.end == recording::legacy::RecordingReader::End::kCorrupt) {
+    std::fprintf(stderr, "foos recording convert: %s; %s holds the samples before the damage\n",
+                 r.problem.c_str(), to.c_str());
+    return kExitFailed;
+  }
+  if (!r.problem.empty()) std::printf("note: %s\n", r.problem.c_str());
+  return kExitOk;
+}
+
+int info(const std::string& file) {
+  recording::RecordingReader reader(file);
+  const recording::Header& h = reader.header();
+  std::printf("%s: FOOSREC2 version %u, table %s, seed %llu, recorded at %.3f (unix s)\n",
+              file.c_str(), static_cast<unsigned>(h.format_version), h.table_id.c_str(),
+              static_cast<unsigned long long>(h.seed), h.start_unix_s);
+  std::string argv;
+  for (const std::string& a : h.command_line) argv += (argv.empty() ? "" : " ") + a;
+  std::printf("command line: %s\n", argv.c_str());
+  std::printf("table config: %s\n",
+              h.table_config_yaml.empty() ? "the default table" : "recorded (YAML text)");
+  std::printf("idl/foos.idl sha256 %s (%s this build's)\n", h.idl_sha256.c_str(),
+              reader.same_idl() ? "the same as" : "not");
+  std::printf("index: %s\n", reader.has_index()
+                                 ? (std::to_string(reader.index().size()) + " chunks").c_str()
+                                 : "none (its writer did not close it); the chunks are scanned");
+  std::map<std::string, uint64_t> per_topic;
+  recording::Sample s;
+  double first = 0, last = 0;
+  uint64_t n = 0;
+  while (reader.next(s)) {
+    if (n++ == 0) first = s.receive_monotonic_s;
+    last = s.receive_monotonic_s;
+    ++per_topic[s.topic];
+  }
+  std::printf("%llu samples in %zu chunks over %.3f s of recording\n",
+              static_cast<unsigned long long>(n), reader.chunks_read().size(), last - first);
+  for (const recording::TopicInfo& t : h.topics)
+    std::printf("  %s (%s): %llu\n", t.topic.c_str(), t.type.c_str(),
+                static_cast<unsigned long long>(per_topic[t.topic]));
+  if (reader.corrupt()) {
+    std::fprintf(stderr, "foos recording info: %s\n", reader.problem().c_str());
+    return kExitFailed;
+  }
+  if (!reader.problem().empty()) std::printf("note: %s\n", reader.problem().c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_recording_convert_command(CLI::App& recording) {
+  // Shared with the callback, which runs after parsing, when this function has returned.
+  auto files = std::make_shared<std::pair<std::string, std::string>>();
+  CLI::App* app = recording.add_subcommand(
+      "convert", "Convert a FOOSREC1 (protobuf) recording to the FOOSREC2 (CDR) format");
+  app->add_option("old", files->first, "FOOSREC1 recording")->required();
+  app->add_option("new", files->second, "FOOSREC2 file to write (replaced if it exists)")
+      ->required();
+  return {app, [files] {
+            try {
+              return convert(files->first, files->second);
+            } catch (const std::exception& e) {
+              std::fprintf(stderr, "foos recording convert: %s\n", e.what());
+              return kExitFailed;
+            }
+          }};
+}
+
+Command add_recording_info_command(CLI::App& recording) {
+  auto file = std::make_shared<std::string>();
+  CLI::App* app = recording.add_subcommand(
+      "info", "Print a recording's header, chunks and samples per topic, and check every CRC");
+  app->add_option("file", *file, "Recording file")->required();
+  return {app, [file] {
+            try {
+              return info(*file);
+            } catch (const std::exception& e) {
+              std::fprintf(stderr, "foos recording info: %s\n", e.what());
+              return kExitFailed;
+            }
+          }};
+}
+
+}  // namespace foos::cli
