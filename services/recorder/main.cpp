@@ -40,6 +40,7 @@ struct Options {
   service::CommonOptions common;
   std::string out;
   double flush_interval_s = 0.25;
+  std::string compression = "zlib";
 };
 
 // Every topic of idl/foos.idl but camera_frame: frames are large, best effort, and the vision
@@ -148,6 +149,8 @@ class Recorder {
     recording::WriterOptions w;
     w.flush_interval = std::chrono::milliseconds(std::lround(o.flush_interval_s * 1000));
     w.chunk_span_s = o.flush_interval_s;
+    w.compression =
+        o.compression == "none" ? recording::Compression::kNone : recording::Compression::kZlib;
     return w;
   }
 
@@ -252,6 +255,10 @@ int main(int argc, char** argv) {
   app.add_option("--flush-interval-s", o.flush_interval_s,
                  "wall time between writes to the OS; a SIGKILL loses at most this much")
       ->check(CLI::Range(0.001, 1.0))
+      ->capture_default_str();
+  app.add_option("--compression", o.compression,
+                 "how chunks are stored: zlib (deflate, level 1) or none")
+      ->check(CLI::IsMember({"zlib", "none"}))
       ->capture_default_str();
   return service::run_service(kName, argc, argv, app,
                               [&] { return Recorder(o, argc, argv).run(); });

@@ -107,10 +107,21 @@ uint64_t records_before(const std::vector<recording::ChunkInfo>& index, size_t c
 // Every topic type, every field: the stored bytes are the bytes written (bit for bit), they
 // decode to what went in (tolerance: none; doubles are stored as their 64 bits), and encoding
 // the decoded sample gives the same bytes again.
-TEST(Recording, EverySampleTypeRoundTripsBitForBit) {
+// Both ways of storing a chunk: as it is and compressed.
+class RecordingCompression : public ::testing::TestWithParam<recording::Compression> {};
+INSTANTIATE_TEST_SUITE_P(Recording, RecordingCompression,
+                         ::testing::Values(recording::Compression::kNone,
+                                           recording::Compression::kZlib),
+                         [](const auto& p) {
+                           return p.param == recording::Compression::kNone ? "none" : "zlib";
+                         });
+
+TEST_P(RecordingCompression, EverySampleTypeRoundTripsBitForBit) {
   const fs::path path = temp_file("round_trip.foosrec");
   const std::vector<Expected> expected = samples_of_every_type(40);
-  write_all(path, expected);
+  recording::WriterOptions o;
+  o.compression = GetParam();
+  write_all(path, expected, o);
 
   RecordingReader r(path.string());
   const std::vector<recording::Sample> got = read_all(r);
@@ -221,10 +232,11 @@ TEST(Recording, HeaderRoundTrips) {
 
 // Chunks are sealed by size and by receive time, follow each other from the header on, and the
 // index at the end says what each one holds; a reader going through them finds the same.
-TEST(Recording, ChunksAndTheIndexDescribeEverySample) {
+TEST_P(RecordingCompression, ChunksAndTheIndexDescribeEverySample) {
   const fs::path path = temp_file("chunks.foosrec");
   const std::vector<Expected> expected = samples_of_every_type(200);  // 1 s of 5 ms steps
-  const recording::WriterOptions o = small_chunks();
+  recording::WriterOptions o = small_chunks();
+  o.compression = GetParam();
   write_all(path, expected, o);
 
   RecordingReader r(path.string());
@@ -267,6 +279,19 @@ TEST(Recording, ChunksAndTheIndexDescribeEverySample) {
   // After the last chunk: the index op, the footer op and the closing magic.
   EXPECT_EQ(first_bytes(path, index.back().offset + index.back().bytes + 1).back(),
             static_cast<char>(recording::Op::kIndex));
+}
+
+// Compressed chunks hold the same samples in fewer bytes. These samples are less alike than a
+// match's (every field differs per sample); the test asks only for less.
+TEST(Recording, CompressedChunksAreSmaller) {
+  const fs::path none = temp_file("none.foosrec"), zlib = temp_file("zlib.foosrec");
+  const std::vector<Expected> expected = samples_of_every_type(200);
+  recording::WriterOptions o;
+  o.compression = recording::Compression::kNone;
+  write_all(none, expected, o);
+  o.compression = recording::Compression::kZlib;
+  write_all(zlib, expected, o);
+  EXPECT_LT(fs::file_size(zlib), fs::file_size(none));
 }
 
 // A writer killed inside a chunk: the file has no index, and reads by scanning up to the last

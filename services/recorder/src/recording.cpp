@@ -131,15 +131,17 @@ Header parse_header(std::string_view body) {
   return h;
 }
 
-// A chunk's body: compression (0: none), record count, first and last receive times, its
-// topics; then the records.
-void put_chunk_head(std::string& b, const ChunkInfo& c) {
-  put<uint8_t>(b, 0);
+// A chunk's body: compression, record count, first and last receive times, its topics, the
+// records' size as written; then the records, as they are or compressed.
+void put_chunk_head(std::string& b, const ChunkInfo& c, Compression compression,
+                    size_t records_bytes) {
+  put<uint8_t>(b, static_cast<uint8_t>(compression));
   put<uint32_t>(b, c.records);
   put<double>(b, c.first_monotonic_s);
   put<double>(b, c.last_monotonic_s);
   put<uint16_t>(b, static_cast<uint16_t>(c.topics.size()));
   for (uint16_t t : c.topics) put<uint16_t>(b, t);
+  put<uint32_t>(b, static_cast<uint32_t>(records_bytes));
 }
 
 // The index's entry for a chunk: offset and size, then what the chunk's head says.
@@ -239,9 +241,19 @@ void RecordingWriter::seal_chunk() {
   for (size_t i = 0; i < open_topics_.size(); ++i)
     if (open_topics_[i]) open_.topics.push_back(static_cast<uint16_t>(i));
   std::string body;
-  body.reserve(chunk_.size() + 32 + 2 * open_.topics.size());
-  put_chunk_head(body, open_);
-  body += chunk_;
+  put_chunk_head(body, open_, options_.compression, chunk_.size());
+  if (options_.compression == Compression::kZlib) {
+    const size_t head = body.size();
+    uLongf n = ::compressBound(static_cast<uLong>(chunk_.size()));
+    body.resize(head + n);
+    if (::compress2(reinterpret_cast<Bytef*>(body.data() + head), &n,
+                    reinterpret_cast<const Bytef*>(chunk_.data()),
+                    static_cast<uLong>(chunk_.size()), Z_BEST_SPEED) != Z_OK)
+      throw std::runtime_error(path_ + ": zlib could not compress a chunk");
+    body.resize(head + n);
+  } else {
+    body += chunk_;
+  }
   open_.offset = bytes_ + out_.size();
   const size_t before = out_.size();
   put_op(out_, Op::kChunk, body);
@@ -491,7 +503,8 @@ bool RecordingReader::enter_chunk(uint64_t at, uint64_t op_bytes) {
   try {
     In in{chunk_};
     const auto compression = in.get<uint8_t>();
-    if (compression != 0) {
+    if (compression != static_cast<uint8_t>(Compression::kNone) &&
+        compression != static_cast<uint8_t>(Compression::kZlib)) {
       stop(End::kCorrupt, "chunk at byte " + std::to_string(at) + " has compression " +
                               std::to_string(compression) +
                               ", which this build does not know; the rest of the file is unread");
@@ -505,7 +518,30 @@ bool RecordingReader::enter_chunk(uint64_t at, uint64_t op_bytes) {
     c.last_monotonic_s = in.get<double>();
     c.topics.resize(in.get<uint16_t>());
     for (uint16_t& t : c.topics) t = in.get<uint16_t>();
-    cursor_ = in.at;
+    const auto records_bytes = in.get<uint32_t>();
+    const std::string_view stored = std::string_view(chunk_).substr(in.at);
+    if (compression == static_cast<uint8_t>(Compression::kNone)) {
+      records_ = stored;
+    } else {
+      // Its CRC matched, so a failure here is the writer's (or a foreign one's) doing. The
+      // records of a chunk are under kMaxOpBytes, and nothing larger is allocated for them.
+      uLongf n = records_bytes;
+      if (records_bytes <= kMaxOpBytes) inflated_.resize(records_bytes);
+      if (records_bytes > kMaxOpBytes ||
+          ::uncompress(reinterpret_cast<Bytef*>(inflated_.data()), &n,
+                       reinterpret_cast<const Bytef*>(stored.data()),
+                       static_cast<uLong>(stored.size())) != Z_OK ||
+          n != records_bytes) {
+        stop(End::kCorrupt, "chunk at byte " + std::to_string(at) +
+                                ": its records do not inflate to the " +
+                                std::to_string(records_bytes) +
+                                " bytes it claims; the rest of the file is unread");
+        return false;
+      }
+      records_ = inflated_;
+    }
+    if (records_.size() != records_bytes) throw Short{};
+    cursor_ = 0;
     left_ = c.records;
     chunk_at_ = at;
     chunks_read_.push_back(std::move(c));
@@ -520,7 +556,7 @@ bool RecordingReader::enter_chunk(uint64_t at, uint64_t op_bytes) {
 bool RecordingReader::next(Sample& s) {
   while (end_ == End::kNotYet) {
     if (left_ > 0) {
-      In in{chunk_, cursor_};
+      In in{records_, cursor_};
       try {
         const auto topic = in.get<uint16_t>();
         if (topic >= header_.topics.size()) throw Short{};
@@ -542,12 +578,13 @@ bool RecordingReader::next(Sample& s) {
       ++samples_read_;
       return true;
     }
-    if (cursor_ != 0 && cursor_ != chunk_.size()) {
+    if (cursor_ != records_.size()) {
       stop(End::kCorrupt, "chunk at byte " + std::to_string(chunk_at_) +
                               " has bytes after its last record; the rest of the file is unread");
       return false;
     }
     cursor_ = 0;
+    records_ = {};
     if (offset_ == size_ || (has_index_ && offset_ == data_end_)) {
       if (has_index_) {
         end_ = End::kClean;

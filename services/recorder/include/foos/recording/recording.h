@@ -107,6 +107,9 @@ struct ChunkInfo {
 };
 
 // --- writing ---------------------------------------------------------------------------------
+// How a chunk's records are stored: as they are, or as one zlib stream (compress2, level 1).
+enum class Compression : uint8_t { kNone = 0, kZlib = 1 };
+
 struct WriterOptions {
   // Wall time between writes to the OS: a process killed with SIGKILL loses at most what it
   // received in the last interval (and its index: a reader then scans), since the kernel keeps
@@ -116,6 +119,7 @@ struct WriterOptions {
   // this much receive time, whichever first, or at a flush.
   size_t chunk_bytes = 256u << 10;
   double chunk_span_s = 0.25;
+  Compression compression = Compression::kZlib;
 };
 
 // Appends samples to chunks and chunks to the file. Not thread-safe: one thread writes.
@@ -215,11 +219,13 @@ class RecordingReader {
   bool has_index_ = false;
   std::vector<ChunkInfo> index_;
   std::vector<ChunkInfo> chunks_read_;
-  uint64_t offset_ = 0;    // of the next op
-  uint64_t data_end_ = 0;  // with has_index_: where the chunks end (the index's offset)
-  std::string chunk_;      // the current chunk's body
-  size_t cursor_ = 0;      // of the next record in chunk_
-  uint32_t left_ = 0;      // records left in chunk_
+  uint64_t offset_ = 0;       // of the next op
+  uint64_t data_end_ = 0;     // with has_index_: where the chunks end (the index's offset)
+  std::string chunk_;         // the current chunk's body
+  std::string inflated_;      // its records, when they are compressed
+  std::string_view records_;  // its records, in chunk_ or inflated_
+  size_t cursor_ = 0;         // of the next record in records_
+  uint32_t left_ = 0;         // records left in records_
   uint64_t chunk_at_ = 0;
   End end_ = End::kNotYet;
   std::string problem_;
