@@ -389,6 +389,10 @@ TEST(Recording, DamagedLengthInAClosedFileIsCorruptNotCut) {
   RecordingReader r(path.string());
   EXPECT_EQ(read_all(r).size(), records_before(index, 3));
   EXPECT_TRUE(r.corrupt()) << r.problem();
+  EXPECT_NE(r.problem().find("chunk at byte " + std::to_string(index[3].offset) + " claims"),
+            std::string::npos)
+      << r.problem();
+  EXPECT_NE(r.problem().find("its length is damaged"), std::string::npos) << r.problem();
 }
 
 // Damage in the header is refused at open; in the index, the chunks still read by scanning and

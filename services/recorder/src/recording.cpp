@@ -435,6 +435,11 @@ bool RecordingReader::read_op(uint64_t at, Op& op, std::string& body, uint64_t& 
     return fail(End::kCorrupt, what + " claims " + std::to_string(length) +
                                    " bytes, more than any op; the rest of the file is unread");
   op_bytes = kOpHeadBytes + length + kOpCrcBytes;
+  if (has_index_ && data_end_ - at < op_bytes)
+    return fail(End::kCorrupt, what + " claims " + std::to_string(length) +
+                                   " bytes, past the chunks' end at byte " +
+                                   std::to_string(data_end_) +
+                                   " (its length is damaged); the rest of the file is unread");
   if (size_ - at < op_bytes)
     return fail(cut, "the last " + what + " is cut (" + std::to_string(size_ - at) + " of " +
                          std::to_string(op_bytes) +
