@@ -32,11 +32,6 @@ std::string describe_actions(ActionSpace a, const DiscretePower& power) {
          format_number(power.rotary);
 }
 
-const std::vector<std::string>& task_names() {
-  static const std::vector<std::string> names = {"tick_tack", "dribble", "forward_pass"};
-  return names;
-}
-
 std::optional<std::string> opponent_problem(const std::string& spec) {
   if (spec == "all") return std::nullopt;
   try {

@@ -32,17 +32,48 @@ Hyperparameters task_settings_of(const Policy& policy) {
   return hp;
 }
 
+namespace {
+
+// Every task by name: adding a task is its class plus one line here (docs/spec.md, "Extension
+// points"); task_names(), make_task, foos train, foos eval and foos-agent follow.
+using TaskFactory = std::unique_ptr<Task> (*)(const Hyperparameters&, const sim2d::TableModel&,
+                                              int side);
+struct TaskEntry {
+  const char* name;
+  TaskFactory make;
+};
+const TaskEntry kTasks[] = {
+    {"tick_tack", [](const Hyperparameters& hp, const sim2d::TableModel& m,
+                     int side) { return make<TickTackTask>(hp, m, side, [](auto&) {}); }},
+    {"dribble",
+     [](const Hyperparameters& hp, const sim2d::TableModel& m, int side) {
+       return make<DribbleTask>(hp, m, side, [&](auto& c) { c.lesson = hp.lesson; });
+     }},
+    {"forward_pass",
+     [](const Hyperparameters& hp, const sim2d::TableModel& m, int side) {
+       return make<ForwardPassTask>(hp, m, side, [&](auto& c) {
+         c.opponent = hp.opponent;
+         c.lesson = hp.lesson;
+         c.rewards = hp.pass_rewards;
+       });
+     }},
+};
+
+}  // namespace
+
+const std::vector<std::string>& task_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const TaskEntry& t : kTasks) n.push_back(t.name);
+    return n;
+  }();
+  return names;
+}
+
 std::unique_ptr<Task> make_task(const Hyperparameters& hp, const sim2d::TableModel& model,
                                 int side) {
-  if (hp.task == "tick_tack") return make<TickTackTask>(hp, model, side, [](auto&) {});
-  if (hp.task == "dribble")
-    return make<DribbleTask>(hp, model, side, [&](auto& c) { c.lesson = hp.lesson; });
-  if (hp.task == "forward_pass")
-    return make<ForwardPassTask>(hp, model, side, [&](auto& c) {
-      c.opponent = hp.opponent;
-      c.lesson = hp.lesson;
-      c.rewards = hp.pass_rewards;
-    });
+  for (const TaskEntry& t : kTasks)
+    if (hp.task == t.name) return t.make(hp, model, side);
   throw std::invalid_argument("make_task: no task named \"" + hp.task + "\" is built yet");
 }
 
