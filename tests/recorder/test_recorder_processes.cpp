@@ -307,9 +307,16 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   ASSERT_GE(index.size(), 2u);
   const recording::ChunkInfo& bad = index[index.size() / 2];
   {
+    // Flip the byte's bits (writing a fixed value changes nothing when the byte already has it:
+    // a clean-root run once hit a compressed chunk whose byte there was 0x5a).
     std::fstream f(rec, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(static_cast<std::streamoff>(bad.offset + bad.bytes / 2));
-    f.put('\x5a');
+    const auto at = static_cast<std::streamoff>(bad.offset + bad.bytes / 2);
+    f.seekg(at);
+    const int c = f.get();
+    ASSERT_NE(c, EOF);
+    f.seekp(at);
+    f.put(static_cast<char>(c ^ 0xff));
+    ASSERT_TRUE(f.good());
   }
   const std::string where = "chunk at byte " + std::to_string(bad.offset) + " is damaged: CRC32";
   for (const auto& [name, args] : std::vector<std::pair<std::string, std::vector<std::string>>>{
