@@ -314,21 +314,31 @@ std::unique_ptr<Player> PlayerRegistry::make(const std::string& spec,
       throw std::invalid_argument("player '" + spec + "': give a file, " + s.name + ":PATH");
     return e.path(context, trim(s.rest));
   }
-  PlayerParams params(s.name, key_values(spec, s.rest));
-  PlayerContext c = context;
-  std::unique_ptr<Player> player;
-  if (e.player) {
-    player = e.player(c, params);
-  } else {
-    c.role = rod_role(params, context.role);
+  if (e.rod) {
+    Role role = context.role;
+    std::unique_ptr<RodPolicy> policy = rod_policy(e, spec, context, &role);
     std::array<std::unique_ptr<RodPolicy>, kRodsPerSide> rods;
     for (int i = 0; i < kRodsPerSide; ++i)
-      rods[i] = i == static_cast<int>(c.role) ? e.rod(c, params)
-                                              : std::make_unique<FixedPolicy>(0.0, kRaised_rad);
-    player = std::make_unique<RodPolicyPlayer>("paper_" + s.name, std::move(rods));
+      rods[i] = i == static_cast<int>(role) ? std::move(policy)
+                                            : std::make_unique<FixedPolicy>(0.0, kRaised_rad);
+    return std::make_unique<RodPolicyPlayer>("paper_" + s.name, std::move(rods));
   }
+  PlayerParams params(s.name, key_values(spec, s.rest));
+  std::unique_ptr<Player> player = e.player(context, params);
   params.finish();
   return player;
+}
+
+std::unique_ptr<RodPolicy> PlayerRegistry::rod_policy(const Entry& e, const std::string& spec,
+                                                      const PlayerContext& context,
+                                                      Role* role) const {
+  const ParsedSpec s = split(spec);
+  PlayerParams params(s.name, key_values(spec, s.rest));
+  PlayerContext c = context;
+  c.role = *role = rod_role(params, context.role);
+  std::unique_ptr<RodPolicy> policy = e.rod(c, params);
+  params.finish();
+  return policy;
 }
 
 std::unique_ptr<RodPolicy> PlayerRegistry::make_rod_policy(const std::string& spec,
@@ -336,13 +346,8 @@ std::unique_ptr<RodPolicy> PlayerRegistry::make_rod_policy(const std::string& sp
   const Entry& e = find(spec);
   if (!e.rod) return std::make_unique<OneRodOfPlayer>(make(spec, context), context.role);
   if (!context.model) throw std::invalid_argument("PlayerRegistry: no table model");
-  const ParsedSpec s = split(spec);
-  PlayerParams params(s.name, key_values(spec, s.rest));
-  PlayerContext c = context;
-  c.role = rod_role(params, context.role);
-  std::unique_ptr<RodPolicy> policy = e.rod(c, params);
-  params.finish();
-  return policy;
+  Role role = context.role;
+  return rod_policy(e, spec, context, &role);
 }
 
 void PlayerRegistry::check(const std::string& spec) const {

@@ -1,7 +1,5 @@
 #include "foos/lockstep/side_control.h"
 
-#include <algorithm>
-
 namespace foos::lockstep {
 
 SideControl::SideControl(control::SideController controller, double player_timeout_s)
@@ -19,13 +17,7 @@ void SideControl::on_player(const std::string& agent_id, Kind kind, uint32_t per
 void SideControl::on_commands(const std::string& agent_id, uint64_t tick,
                               const std::vector<RoleCommand>& commands) {
   roster_.answer(agent_id, tick);
-  // The last command for a role before the answer wins.
-  for (const RoleCommand& c : commands) {
-    bool replaced = false;
-    for (auto& [role, command] : commands_)
-      if (role == c.role) command = c.command, replaced = true;
-    if (!replaced) commands_.emplace_back(c.role, c.command);
-  }
+  for (const RoleCommand& c : commands) commands_[static_cast<int>(c.role)] = c.command;
 }
 
 void SideControl::on_feedback(uint64_t tick, const control::TableFeedback& feedback,
@@ -38,15 +30,13 @@ std::optional<SideControl::Answer> SideControl::try_answer() {
   Answer a;
   a.tick = pending_->tick;
   a.time_s = pending_->feedback.time_s;
-  // Commands in role order, as they were applied before (a map by role).
-  std::sort(commands_.begin(), commands_.end(),
-            [](const auto& x, const auto& y) { return x.first < y.first; });
-  for (const auto& [role, command] : commands_) {
-    const control::CommandResult r = controller_.command(role, command, a.time_s);
-    if (!r.ok)
-      a.refusals.push_back("rod " + std::to_string(static_cast<int>(role)) + ": " + r.reason);
+  for (int role = 0; role < control::kRodsPerSide; ++role) {
+    if (!commands_[role]) continue;
+    const control::CommandResult r =
+        controller_.command(static_cast<control::Role>(role), *commands_[role], a.time_s);
+    if (!r.ok) a.refusals.push_back("rod " + std::to_string(role) + ": " + r.reason);
+    commands_[role].reset();
   }
-  commands_.clear();
   a.motors = control::to_motors(controller_.update(pending_->feedback));
   pending_.reset();
   return a;

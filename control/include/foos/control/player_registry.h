@@ -86,6 +86,9 @@ class PlayerRegistry {
   };
   void insert(const std::string& name, Entry entry);
   const Entry& find(const std::string& spec) const;
+  // A one-rod entry's policy from the spec; *role: the rod it plays (context.role or rod=).
+  std::unique_ptr<RodPolicy> rod_policy(const Entry& entry, const std::string& spec,
+                                        const PlayerContext& context, Role* role) const;
   std::map<std::string, Entry> entries_;
 };
 

@@ -5,6 +5,7 @@
 // foos/rod_feedback, foos/<side>/rod_command, foos/sim_control and foos/motor_command.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <optional>
 #include <string>
@@ -68,7 +69,8 @@ class SideControl {
   control::SideController controller_;
   Clock::duration player_timeout_;
   Roster roster_{{Role::Player}};
-  std::vector<std::pair<control::Role, control::RodCommand>> commands_;  // not applied yet
+  // By role: the last command each role got before the pending tick is answered.
+  std::array<std::optional<control::RodCommand>, control::kRodsPerSide> commands_;
   std::optional<Pending> pending_;
 };
 
