@@ -42,6 +42,7 @@ sim::SimTableConfig table_config(const Options& o) {
   c.motor_watchdog_s = o.motor_watchdog_s;
   if (!o.camera_file.empty()) c.camera = vision::load_sim_camera_config(o.camera_file);
   c.serve_at_start = o.serve_at_start;
+  c.state_ticks = o.common.decision_ticks;
   return c;
 }
 
@@ -94,7 +95,8 @@ class Simulator {
   int run() {
     const bool lockstep = o_.clock == "lockstep";
     service::log(kName, "table " + o_.common.table_id + ", " + o_.clock + " clock, tick " +
-                            std::to_string(o_.common.tick_steps) + " ms");
+                            std::to_string(o_.common.tick_steps) + " ms, table_state every " +
+                            std::to_string(o_.common.decision_ticks) + " ticks");
     const auto tick_period =
         std::chrono::duration<double>(o_.common.tick_steps * table_.model().step_s);
     wait_for_registrations();
@@ -124,8 +126,9 @@ class Simulator {
     publish_diagnostics(wall_s);
     if (lockstep) log_lockstep_stats(wall_s);
     service::log(kName, "stopped at t = " + std::to_string(time_s()) + " s after " +
-                            std::to_string(ticks()) + " ticks; dropped " +
-                            std::to_string(drops_.dropped_count()) + " commands");
+                            std::to_string(ticks()) + " ticks, " + std::to_string(states_) +
+                            " table states; dropped " + std::to_string(drops_.dropped_count()) +
+                            " commands");
     return 0;
   }
 
@@ -151,11 +154,11 @@ class Simulator {
 
   // Publishes the current tick and returns it. Whatever is on the critical path of lockstep
   // first: the camera frames (the vision's estimate is on the players' path; it acks the tick
-  // after the last of them), then on decision ticks the table state the players need, on the
-  // others the feedback the controls need.
+  // after the last of them), then on decision ticks the table state the players need, then the
+  // feedback the controls need.
   uint64_t publish() {
     msg::RodFeedback feedback;
-    msg::TableState table;
+    std::optional<msg::TableState> table;
     std::vector<msg::CameraFrame> frames;
     uint64_t tick;
     {
@@ -163,18 +166,17 @@ class Simulator {
       tick = table_.tick();
       sim::SimTable::TickStart start = table_.begin_tick();
       feedback = service::feedback_msg(o_.common.table_id, tick, table_.state());
-      table = service::to_msg(o_.common.table_id, tick, table_.state(), start.events);
+      if (start.state_due)
+        table = service::to_msg(o_.common.table_id, tick, table_.state(), start.events);
       for (const sim::CapturedFrame& c : start.frames) frames.push_back(frame_msg(c, tick));
     }
     if (!frames.empty()) frames.back().last_in_tick(true);
     for (const msg::CameraFrame& f : frames) camera_writer_->write(f);
-    if (tick % o_.common.decision_ticks == 0) {
-      write_until_sent(state_writer_, table, "table_state", tick);
-      write_until_sent(feedback_writer_, feedback, "rod_feedback", tick);
-    } else {
-      write_until_sent(feedback_writer_, feedback, "rod_feedback", tick);
-      write_until_sent(state_writer_, table, "table_state", tick);
+    if (table) {
+      write_until_sent(state_writer_, *table, "table_state", tick);
+      ++states_;
     }
+    write_until_sent(feedback_writer_, feedback, "rod_feedback", tick);
     return tick;
   }
 
@@ -301,6 +303,7 @@ class Simulator {
   sim::SimTable table_;  // mutex_
   std::vector<double> decision_waits_us_, tick_waits_us_;
   uint64_t failed_writes_ = 0;
+  uint64_t states_ = 0;  // table states published
   bus::Participant participant_;
   bus::Writer<msg::TableState, msg::TableStatePubSubType> state_writer_;
   bus::Writer<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_writer_;

@@ -182,25 +182,33 @@ bool wait_for_matches(const Child& recorder) {
   return false;
 }
 
-// "... lockstep clock, tick N ms"
-int tick_ms_in_log(const std::string& log) {
+// The number the simulator's log gives in `pattern`'s group, or -1.
+int number_in_log(const std::string& log, const char* pattern) {
   std::smatch m;
-  if (!std::regex_search(log, m, std::regex("tick ([0-9]+) ms"))) return -1;
+  if (!std::regex_search(log, m, std::regex(pattern))) return -1;
   return std::stoi(m[1]);
 }
-
-// The number of ticks the simulator says it published: "... after N ticks ...".
+// "... lockstep clock, tick N ms, table_state every M ticks"; "stopped ... after N ticks, M
+// table states".
+int tick_ms_in_log(const std::string& log) {
+  return number_in_log(log, "tick ([0-9]+) ms");
+}
+int state_ticks_in_log(const std::string& log) {
+  return number_in_log(log, "table_state every ([0-9]+) ticks");
+}
 int ticks_in_log(const std::string& log) {
-  std::smatch m;
-  if (!std::regex_search(log, m, std::regex("after ([0-9]+) ticks"))) return -1;
-  return std::stoi(m[1]);
+  return number_in_log(log, "after ([0-9]+) ticks");
+}
+int states_in_log(const std::string& log) {
+  return number_in_log(log, "ticks, ([0-9]+) table states");
 }
 
 }  // namespace
 
-// Lockstep, 2 s of play: the recorder holds every table_state the simulator published, each
-// tick once and in order (tolerance: none), and as many rod_feedback. Then the recording
-// renders to a video of 50 frames per simulated second and replays into a second recorder.
+// Lockstep, 2 s of play: the recorder holds every table_state the simulator published (one a
+// decision tick), each once and in order (tolerance: none), and a rod_feedback every tick. Then the
+// recording renders to a video of 50 frames per simulated second and replays into a second
+// recorder.
 TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   start(kDomain, "rec-every-tick");
   const fs::path rec = dir_ / "run.foosrec";
@@ -221,6 +229,11 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   const int tick_ms = tick_ms_in_log(sim->output());
   ASSERT_GT(tick_ms, 0) << sim->output();
   EXPECT_EQ(ticks, 2000 / tick_ms) << "2 s of " << tick_ms << " ms ticks";
+  // table_state on every state_ticks-th tick from tick 0, rod_feedback on every tick.
+  const int state_ticks = state_ticks_in_log(sim->output());
+  ASSERT_GT(state_ticks, 0) << sim->output();
+  const int states = states_in_log(sim->output());
+  EXPECT_EQ(states, (ticks + state_ticks - 1) / state_ticks) << sim->output();
 
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the last samples in flight
   recorder1->signal(SIGTERM);
@@ -230,17 +243,18 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   home->signal(SIGTERM);
   away->signal(SIGTERM);
   // It reports what it recorded, per topic.
-  EXPECT_NE(recorder1->output().find("foos/table_state: " + std::to_string(ticks)),
+  EXPECT_NE(recorder1->output().find("foos/table_state: " + std::to_string(states)),
             std::string::npos)
       << recorder1->output();
 
   Recorded r = read_recording(rec);
   EXPECT_FALSE(r.truncated) << r.problem;
   EXPECT_TRUE(r.problem.empty()) << r.problem;
-  EXPECT_EQ(r.per_topic.at("foos/table_state"), static_cast<uint64_t>(ticks));
+  EXPECT_EQ(r.per_topic.at("foos/table_state"), static_cast<uint64_t>(states));
   EXPECT_EQ(r.per_topic.at("foos/rod_feedback"), static_cast<uint64_t>(ticks));
-  ASSERT_EQ(r.table_state_ticks.size(), static_cast<size_t>(ticks));
-  for (int k = 0; k < ticks; ++k) ASSERT_EQ(r.table_state_ticks[k], static_cast<uint64_t>(k));
+  ASSERT_EQ(r.table_state_ticks.size(), static_cast<size_t>(states));
+  for (int k = 0; k < states; ++k)
+    ASSERT_EQ(r.table_state_ticks[k], static_cast<uint64_t>(k * state_ticks));
   EXPECT_GT(r.per_topic["foos/motor_command"], 0u);
   for (const auto& [topic, n] : r.per_topic)
     std::printf("recorded %s: %llu\n", topic.c_str(), static_cast<unsigned long long>(n));
@@ -296,7 +310,7 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   auto info = spawn("info", {"foos", "recording", "info", rec.string()});
   ASSERT_EQ(info->wait(std::chrono::seconds(10)), 0) << info->output();
   EXPECT_NE(
-      info->output().find("foos/table_state (foos::msg::TableState): " + std::to_string(ticks)),
+      info->output().find("foos/table_state (foos::msg::TableState): " + std::to_string(states)),
       std::string::npos)
       << info->output();
   std::vector<recording::ChunkInfo> index;
@@ -402,7 +416,9 @@ TEST_F(RecorderProcesses, KilledRecorderLeavesAReadableFile) {
   // Over 2 s of real-time play before the kill, less what the last flush had not written:
   // tolerance 1 s.
   EXPECT_GT(r.last_time_s, 1.0);
-  for (size_t k = 1; k < r.table_state_ticks.size(); ++k)
-    ASSERT_EQ(r.table_state_ticks[k], r.table_state_ticks[k - 1] + 1);
   EXPECT_TRUE(sim->wait(std::chrono::seconds(5)).has_value());
+  const int state_ticks = state_ticks_in_log(sim->output());
+  ASSERT_GT(state_ticks, 0) << sim->output();
+  for (size_t k = 1; k < r.table_state_ticks.size(); ++k)
+    ASSERT_EQ(r.table_state_ticks[k], r.table_state_ticks[k - 1] + state_ticks);
 }

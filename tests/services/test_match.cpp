@@ -52,8 +52,10 @@ TEST_F(Match, LockstepMatchEndsWithGoalsAndTheRecordingHoldsEverySample) {
   // What each publisher says it published, against what the recorder holds.
   const long long ticks = number_after(log, "s after ");
   ASSERT_GT(ticks, 0) << log;
+  const long long states = number_after(log, "ticks, ");  // "... after N ticks, M table states"
+  ASSERT_GT(states, 0) << log;
   std::map<std::string, long long> published = {
-      {"foos/table_state", ticks},
+      {"foos/table_state", states},
       {"foos/rod_feedback", ticks},
       {"foos/home/rod_command", number_after(log, "foos-opponent.home: stopped after ")},
       {"foos/away/rod_command", number_after(log, "foos-opponent.away: stopped after ")},

@@ -138,6 +138,38 @@ TEST_F(SimTableTest, AResetPlacesTheRodsKeepsTheClockAndIsAnnounced) {
   EXPECT_EQ(drops.back(), "reset with a non-finite position for away.defense");
 }
 
+// table_state at the decision rate: due on every state_ticks-th tick from tick 0; the events
+// of the ticks in between (here a reset acked on tick 3) go with the next due one, none lost.
+TEST(SimTableStateTicks, TheStateIsDueEveryStateTicksAndCarriesTheEventsBetween) {
+  const sim2d::TableModel model = sim2d::build_model(sim2d::TableConfig::defaults());
+  SimTableConfig config;
+  config.state_ticks = 2;
+  SimTable table(model, config);
+  std::vector<bool> due;
+  std::vector<size_t> resets;
+  for (uint64_t k = 0; k < 6; ++k) {
+    const SimTable::TickStart start = table.begin_tick();
+    due.push_back(start.state_due);
+    size_t n = 0;
+    for (const sim2d::Event& e : start.events) n += e.type == sim2d::EventType::Reset;
+    resets.push_back(n);
+    if (k == 3) {
+      ControlMessage m;
+      m.agent_id = "agent";
+      m.kind = static_cast<uint8_t>(Kind::Ack);
+      m.role = static_cast<uint8_t>(Role::Player);
+      m.tick = 3;
+      m.action = static_cast<uint8_t>(Action::Reset);
+      table.on_control(m);
+    }
+    table.end_tick();
+  }
+  EXPECT_EQ(due, (std::vector<bool>{true, false, true, false, true, false}));
+  EXPECT_EQ(resets, (std::vector<size_t>{0, 0, 0, 0, 1, 0}));
+  config.state_ticks = 0;
+  EXPECT_THROW(SimTable(model, config), std::invalid_argument);
+}
+
 TEST_F(SimTableTest, APausedTableDoesNotStepAndResumes) {
   table.on_control(message("ui", Kind::Pause, Role::Observer));
   tick();

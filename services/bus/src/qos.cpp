@@ -84,13 +84,14 @@ dds::DataWriterQos writer_qos(const std::string& topic) {
   if (t.writer_depth > 0) t.depth = t.writer_depth;
   apply(t, q, kKeepAllWriterSamples);
   if (t.depth == 0)
-    q.endpoint().history_memory_policy =
-        eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
   // A full keep-all reader blocks the writer this long before the write fails.
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
   // Heartbeats every 100 ms instead of 3 s: readers acknowledge (and recover losses) promptly,
   // so a writer closing at the end of a run knows its last samples arrived.
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
+  q.reliable_writer_qos().times.nackSupressionDuration =
+      eprosima::fastrtps::Duration_t(0, 10000000);
   return q;
 }
 

@@ -18,6 +18,9 @@ const SimTableConfig& checked(const SimTableConfig& c) {
   if (c.tick_steps < 1)
     throw std::invalid_argument("SimTableConfig.tick_steps: must be >= 1, got " +
                                 std::to_string(c.tick_steps));
+  if (c.state_ticks < 1)
+    throw std::invalid_argument("SimTableConfig.state_ticks: must be >= 1, got " +
+                                std::to_string(c.state_ticks));
   return c;
 }
 
@@ -122,7 +125,8 @@ void SimTable::reset_to(const ControlMessage& c) {
 
 SimTable::TickStart SimTable::begin_tick() {
   TickStart t;
-  t.events.swap(events_);
+  t.state_due = tick_ % static_cast<uint64_t>(config_.state_ticks) == 0;
+  if (t.state_due) t.events.swap(events_);
   // The frames whose latency has passed: captured at least latency_s before now.
   while (!frames_.empty() &&
          frames_.front().capture_time_s + camera_->config().latency_s <= state_.time_s + 1e-9) {

@@ -51,11 +51,15 @@ struct SimTableConfig {
   double motor_watchdog_s = 0.05;  // a side's rods hold after this long without motor commands
   std::optional<vision::SimCameraConfig> camera;  // the frames of this camera, if any
   bool serve_at_start = false;  // a ball in play at the start (else the referee serves)
+  // table_state is published on every state_ticks-th tick (the decision ticks: the players,
+  // the referee and the Star-Kick learner read no other), carrying the events of the ticks in
+  // between; rod_feedback goes out every tick.
+  int state_ticks = 1;
 };
 
 class SimTable {
  public:
-  // Throws std::invalid_argument for tick_steps below 1.
+  // Throws std::invalid_argument for tick_steps or state_ticks below 1.
   SimTable(const sim2d::TableModel& model, const SimTableConfig& config);
 
   // Input that is not obeyed goes here with its reason; notable events (a new agent, a
@@ -73,10 +77,12 @@ class SimTable {
 
   // The tick being published, answered and stepped (0 at the start).
   uint64_t tick() const { return tick_; }
-  // Starts the current tick: the events since the last one and the camera frames whose latency
-  // has passed (tick_has_frames() says whether there are any, which a sensor must answer).
+  // Starts the current tick: whether its table_state is due (every state_ticks-th tick), the
+  // events since the last table_state when it is, and the camera frames whose latency has
+  // passed (tick_has_frames() says whether there are any, which a sensor must answer).
   struct TickStart {
-    std::vector<sim2d::Event> events;
+    bool state_due = true;
+    std::vector<sim2d::Event> events;  // empty unless state_due
     std::vector<CapturedFrame> frames;
   };
   TickStart begin_tick();
