@@ -75,6 +75,7 @@ class Agent {
         participant_(name_, o.common.dds_profile),
         command_writer_(participant_, bus::rod_command_topic(side_)),
         control_writer_(participant_, bus::kSimControlTopic),
+        ack_writer_(participant_, bus::kLockstepAckTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         input_(participant_, o.common, o.ball, o.ball_wait_s, mutex_,
                [this](const msg::TableState& m) { decide(m); }) {
@@ -303,8 +304,9 @@ class Agent {
   bus::Participant participant_;
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> command_writer_;
   service::SimControlWriter control_writer_;
+  service::SimControlWriter ack_writer_;  // the resets' acks
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
-  service::TableReset reset_{control_writer_};
+  service::TableReset reset_{ack_writer_};
   std::mutex mutex_;
   bool fresh_history_ = true;
   bool episode_started_ = false;

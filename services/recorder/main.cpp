@@ -45,11 +45,12 @@ struct Options {
 
 // Every topic of idl/foos.idl but camera_frame: frames are large, best effort, and the vision
 // output they lead to (foos/ball) is recorded.
-constexpr size_t kTopics = 9;
+constexpr size_t kTopics = 10;
 std::array<std::string, kTopics> recorded_topics() {
   return {bus::kTableStateTopic,     bus::kRodFeedbackTopic,    bus::kBallTopic,
           bus::rod_command_topic(0), bus::rod_command_topic(1), bus::kMotorCommandTopic,
-          bus::kMatchTopic,          bus::kSimControlTopic,     bus::kDiagnosticsTopic};
+          bus::kMatchTopic,          bus::kSimControlTopic,     bus::kLockstepAckTopic,
+          bus::kDiagnosticsTopic};
 }
 
 std::string read_text(const std::string& path) {
@@ -90,8 +91,9 @@ class Recorder {
     subscribe<msg::MotorCommand, msg::MotorCommandPubSubType>(5);
     subscribe<msg::MatchState, msg::MatchStatePubSubType>(6);
     subscribe<msg::SimControl, msg::SimControlPubSubType>(7);
-    subscribe<msg::Diagnostics, msg::DiagnosticsPubSubType>(8);
-    static_assert(kTopics == 9);
+    subscribe<msg::SimControl, msg::SimControlPubSubType>(8);
+    subscribe<msg::Diagnostics, msg::DiagnosticsPubSubType>(9);
+    static_assert(kTopics == 10);
   }
 
   int run() {
@@ -139,7 +141,7 @@ class Recorder {
         recording::type_name<msg::BallEstimate>(), recording::type_name<msg::RodCommands>(),
         recording::type_name<msg::RodCommands>(),  recording::type_name<msg::MotorCommand>(),
         recording::type_name<msg::MatchState>(),   recording::type_name<msg::SimControl>(),
-        recording::type_name<msg::Diagnostics>()};
+        recording::type_name<msg::SimControl>(),   recording::type_name<msg::Diagnostics>()};
     for (size_t i = 0; i < kTopics; ++i) h.topics.push_back({topics_[i], types[i]});
     return h;
   }

@@ -2,7 +2,9 @@
 // counts goals (the simulator's own count, so no goal is lost while the referee is down),
 // re-serves a stuck ball, ends the match at first_to goals or the time limit, and publishes the
 // match state. Its rules state is written atomically to --state-file on every change, so a
-// restarted referee resumes the same match. In lockstep it answers every decision tick.
+// restarted referee resumes the same match. In lockstep it answers every decision tick. The
+// rules' per-tick logic is referee::Referee; this file binds it to the topics.
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 #include <thread>
 
 #include "foos/bus/bus.h"
+#include "foos/referee/referee.h"
 #include "foos/service/announcer.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
@@ -53,29 +56,38 @@ void write_atomically(const std::string& path, const std::string& text) {
   std::filesystem::rename(tmp, path);
 }
 
-class Referee {
+std::optional<sim2d::MatchSnapshot> saved_match(const Options& o, const std::string& file) {
+  if (o.fresh) return std::nullopt;
+  const std::optional<std::string> saved = read_file(file);
+  if (!saved || saved->empty()) return std::nullopt;
+  return sim2d::decode_match_snapshot(*saved);
+}
+
+std::string state_file_of(const Options& o) {
+  return o.state_file.empty() ? "out/referee-" + o.common.table_id + ".state" : o.state_file;
+}
+
+class RefereeService {
  public:
-  explicit Referee(const Options& o)
+  explicit RefereeService(const Options& o)
       : o_(o),
-        model_(service::load_model(o.common)),
-        rules_(load_rules(o)),
-        match_(rules_),
+        state_file_(state_file_of(o)),
+        referee_(model_, load_rules(o), o.common.decision_ticks, saved_match(o, state_file_)),
         participant_(kName, o.common.dds_profile),
         match_writer_(participant_, bus::kMatchTopic),
         control_writer_(participant_, bus::kSimControlTopic),
-        state_reader_(participant_, bus::kTableStateTopic,
-                      [this](msg::TableState&& m) { states_.push(std::move(m)); }) {
-    state_file_ =
-        o.state_file.empty() ? "out/referee-" + o.common.table_id + ".state" : o.state_file;
+        ack_writer_(participant_, bus::kLockstepAckTopic),
+        // Each state is refereed on the reader's thread the moment it arrives, so that the
+        // ack goes out without a hand-off to another thread (on lockstep's critical path).
+        state_reader_(participant_, bus::kTableStateTopic, [this](msg::TableState&& m) {
+          std::lock_guard lock(mutex_);
+          on_state(m);
+        }) {
     if (auto dir = std::filesystem::path(state_file_).parent_path(); !dir.empty())
       std::filesystem::create_directories(dir);
-    if (!o.fresh)
-      if (auto saved = read_file(state_file_); saved && !saved->empty()) {
-        match_ = sim2d::Match(rules_, sim2d::decode_match_snapshot(*saved));
-        resumed_ = true;
-        service::log(kName, "resumed the match from " + state_file_ + ": " + score_text() +
-                                ", phase " + sim2d::to_string(match_.phase()));
-      }
+    if (saved_match(o, state_file_))
+      service::log(kName, "resumed the match from " + state_file_ + ": " + referee_.score_text() +
+                              ", phase " + sim2d::to_string(referee_.match().phase()));
   }
 
   static sim2d::MatchRules load_rules(const Options& o) {
@@ -90,69 +102,22 @@ class Referee {
 
   int run() {
     service::log(kName, "table " + o_.common.table_id + ": first to " +
-                            std::to_string(rules_.first_to) + ", " +
-                            std::to_string(rules_.time_limit_s) + " s");
-    auto last_status = Clock::now();
-    uint64_t ticks = 0, last_ticks = 0;
-    std::vector<sim2d::Event> events;
+                            std::to_string(referee_.rules().first_to) + ", " +
+                            std::to_string(referee_.rules().time_limit_s) + " s");
     // A restarted referee the simulator never registered was seen to stall a lockstep match.
     service::Announcer announcer;
-    while (!bus::Shutdown::requested()) {
-      if (announcer.due(control_writer_.matched())) ack(UINT64_MAX, {});  // register
-      msg::TableState m;
-      if (!states_.pop(m, std::chrono::milliseconds(200))) continue;
-      if (m.table_id() != o_.common.table_id) continue;
-      // A saved state younger than the simulator's clock is another run's (an aborted match
-      // whose simulator was restarted too): start afresh.
-      if (resumed_ && m.time_s() + 1e-9 < match_.snapshot().phase_start_s) {
-        service::log(kName, "the saved state is from another run (table time " +
-                                std::to_string(m.time_s()) + " s < " +
-                                std::to_string(match_.snapshot().phase_start_s) +
-                                " s): a new match");
-        match_ = sim2d::Match(rules_);
-      }
-      resumed_ = false;
-      ++ticks;
-      for (const sim2d::Event& e : service::events_of(m)) events.push_back(e);
-      if (m.tick() % o_.common.decision_ticks != 0) continue;
-      const sim2d::TableState state = service::from_msg(model_, m);
-      const size_t before = match_.events().size();
-      const sim2d::MatchPhase phase = match_.phase();
-      const sim2d::Action action = match_.update(model_, state, events);
-      events.clear();
-      // Saved before anyone hears of it: the simulator acting on the action or a reader of
-      // the log ("goal home (1:0)"). A referee killed after saying so restarts with it.
-      if (match_.events().size() != before || match_.phase() != phase ||
-          action.kind != sim2d::Action::Kind::None)
-        save_and_publish(m.time_s());
-      ack(m.tick(), action);
-      for (size_t i = before; i < match_.events().size(); ++i)
-        service::log(kName, sim2d::describe(match_.events()[i]));
-      const double since = std::chrono::duration<double>(Clock::now() - last_status).count();
-      if (since >= o_.status_every_s) {
-        char line[160];
-        std::snprintf(line, sizeof line, "t = %7.2f s   %s   %-9s %6.0f ticks/s", m.time_s(),
-                      score_text().c_str(), sim2d::to_string(match_.phase()),
-                      (ticks - last_ticks) / since);
-        service::log(kName, line);
-        last_status = Clock::now();
-        last_ticks = ticks;
-      }
-      if (match_.ended()) {
-        save_and_publish(m.time_s());
-        service::log(kName, "final score: " + score_text() + " (" +
-                                sim2d::to_string(match_.snapshot().end_reason) + ", " +
-                                std::to_string(m.time_s()) + " s of play)");
-        service::log(kName, "published " + std::to_string(seq_) + " match states");
-        std::filesystem::remove(state_file_);  // the next match starts afresh
-        // Stay registered no longer: the simulator must not wait for a referee that is gone.
-        msg::SimControl bye = base();
-        bye.kind(static_cast<uint8_t>(lockstep::Kind::Unregister));
-        control_writer_.write(bye);
-        std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let the last samples out
-        return 0;
-      }
+    std::unique_lock lock(mutex_);
+    while (!ended_ && !bus::Shutdown::requested()) {
+      if (announcer.due(control_writer_.matched())) register_with_sim();
+      ended_cv_.wait_for(lock, std::chrono::milliseconds(200));
     }
+    if (!ended_) return 0;
+    // Stay registered no longer: the simulator must not wait for a referee that is gone.
+    msg::SimControl bye = base();
+    bye.kind(static_cast<uint8_t>(lockstep::Kind::Unregister));
+    control_writer_.write(bye);
+    lock.unlock();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let the last samples out
     return 0;
   }
 
@@ -162,54 +127,89 @@ class Referee {
                                  o_.common.decision_ticks);
   }
 
+  void register_with_sim() { control_writer_.write(base()); }
+
+  // The tick refereed, with the action the simulator must take (on foos/lockstep_ack).
   void ack(uint64_t tick, const sim2d::Action& a) {
     msg::SimControl c = base();
-    c.kind(
-        static_cast<uint8_t>(tick == UINT64_MAX ? lockstep::Kind::Register : lockstep::Kind::Ack));
-    c.tick(tick == UINT64_MAX ? 0 : tick);
+    c.kind(static_cast<uint8_t>(lockstep::Kind::Ack));
+    c.tick(tick);
     c.action(static_cast<uint8_t>(a.kind));
     c.x_m(a.x_m);
     c.y_m(a.y_m);
     c.vx_mps(a.vx_mps);
     c.vy_mps(a.vy_mps);
-    control_writer_.write(c);
+    ack_writer_.write(c);
   }
 
-  std::string score_text() const {
-    return "home " + std::to_string(match_.score()[0]) + " : " + std::to_string(match_.score()[1]) +
-           " away";
+  // mutex_ held.
+  void on_state(const msg::TableState& m) {
+    if (m.table_id() != o_.common.table_id || ended_) return;
+    const referee::Decision d =
+        referee_.on_state(m.tick(), service::from_msg(model_, m), service::events_of(m));
+    if (d.decided) {
+      // Saved before anyone hears of it: the simulator acting on the action or a reader of
+      // the log ("goal home (1:0)"). A referee killed after saying so restarts with it.
+      if (d.changed || d.ended) save_and_publish(m.time_s());
+      ack(d.tick, d.action);
+    }
+    for (const std::string& line : d.lines) service::log(kName, line);
+    const double since = std::chrono::duration<double>(Clock::now() - last_status_).count();
+    if (d.decided && since >= o_.status_every_s) {
+      char line[160];
+      std::snprintf(line, sizeof line, "t = %7.2f s   %s   %-9s %6.0f ticks/s", m.time_s(),
+                    referee_.score_text().c_str(), sim2d::to_string(referee_.match().phase()),
+                    (m.tick() - status_tick_) / since);
+      service::log(kName, line);
+      last_status_ = Clock::now();
+      status_tick_ = m.tick();
+    }
+    if (d.ended) {
+      service::log(kName, "final score: " + referee_.score_text() + " (" +
+                              sim2d::to_string(referee_.match().snapshot().end_reason) + ", " +
+                              std::to_string(m.time_s()) + " s of play)");
+      service::log(kName, "published " + std::to_string(seq_) + " match states");
+      std::filesystem::remove(state_file_);  // the next match starts afresh
+      ended_ = true;
+      ended_cv_.notify_one();
+    }
   }
 
   void save_and_publish(double t) {
-    const std::string blob = sim2d::encode(match_.snapshot());
+    const sim2d::Match& match = referee_.match();
+    const std::string blob = sim2d::encode(match.snapshot());
     write_atomically(state_file_, blob);
     msg::MatchState m;
     m.table_id(o_.common.table_id);
     m.seq(++seq_);
-    m.phase(static_cast<uint8_t>(match_.phase()));
-    m.score()[0] = match_.score()[0];
-    m.score()[1] = match_.score()[1];
+    m.phase(static_cast<uint8_t>(match.phase()));
+    m.score()[0] = match.score()[0];
+    m.score()[1] = match.score()[1];
     m.time_s(t);
-    m.time_limit_s(rules_.time_limit_s);
-    m.first_to(rules_.first_to);
-    m.serves(static_cast<uint32_t>(match_.snapshot().serves));
-    m.stuck_reserves(static_cast<uint32_t>(match_.snapshot().stuck_reserves));
-    if (!match_.events().empty()) m.last_event(sim2d::describe(match_.events().back()));
+    m.time_limit_s(referee_.rules().time_limit_s);
+    m.first_to(referee_.rules().first_to);
+    m.serves(static_cast<uint32_t>(match.snapshot().serves));
+    m.stuck_reserves(static_cast<uint32_t>(match.snapshot().stuck_reserves));
+    if (!match.events().empty()) m.last_event(sim2d::describe(match.events().back()));
     m.state_blob(blob);
     match_writer_.write(m);
   }
 
   Options o_;
-  sim2d::TableModel model_;
-  sim2d::MatchRules rules_;
-  sim2d::Match match_;
+  sim2d::TableModel model_ = service::load_model(o_.common);
   std::string state_file_;
-  bool resumed_ = false;  // restored from the state file, not yet checked against the table
+  referee::Referee referee_;  // mutex_
   uint64_t seq_ = 0;
+  bool ended_ = false;  // mutex_
+  Clock::time_point last_status_ = Clock::now();
+  uint64_t status_tick_ = 0;
   bus::Participant participant_;
   bus::Writer<msg::MatchState, msg::MatchStatePubSubType> match_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
-  bus::Mailbox<msg::TableState> states_;
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> ack_writer_;
+  std::mutex mutex_;
+  std::condition_variable ended_cv_;
+  // Last: no callback runs before the rest exists or after it is gone.
   bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader_;
 };
 
@@ -228,5 +228,5 @@ int main(int argc, char** argv) {
   app.add_option("--status-every-s", o.status_every_s, "wall time between status lines")
       ->check(CLI::PositiveNumber);
   app.add_flag("--fresh", o.fresh, "start a new match even if a saved state exists");
-  return service::run_service(kName, argc, argv, app, [&] { return Referee(o).run(); });
+  return service::run_service(kName, argc, argv, app, [&] { return RefereeService(o).run(); });
 }

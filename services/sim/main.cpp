@@ -77,15 +77,13 @@ class Simulator {
                       [this](msg::MotorCommand&& m) {
                         std::lock_guard lock(mutex_);
                         on_motor(m);
-                        if (table_.answered()) wake_.notify_one();
+                        advance_if_answered();
                       }),
-        control_reader_(participant_, bus::kSimControlTopic, [this](msg::SimControl&& m) {
-          std::lock_guard lock(mutex_);
-          drops_.received();
-          if (m.table_id() != o_.common.table_id)
-            return drops_.drop("sim_control for table '" + m.table_id() + "', not served here");
-          table_.on_control(control_message(m));
-          wake_.notify_one();  // also a registration, which the start waits for
+        control_reader_(
+            participant_, bus::kSimControlTopic,
+            [this](msg::SimControl&& m) { on_control(m, sim::SimTable::Via::SimControl); }),
+        ack_reader_(participant_, bus::kLockstepAckTopic, [this](msg::SimControl&& m) {
+          on_control(m, sim::SimTable::Via::LockstepAck);
         }) {
     table_.on_drop = [this](const std::string& reason) { drops_.drop(reason); };
     table_.on_log = [](const std::string& line) { service::log(kName, line); };
@@ -102,25 +100,25 @@ class Simulator {
     wait_for_registrations();
     const auto t0 = Clock::now();
     auto last_diag = Clock::now();
-    while (!bus::Shutdown::requested()) {
-      const uint64_t tick = publish();
-      if (lockstep) {
-        wait_for_answers(tick);
-      } else {
+    if (lockstep) {
+      run_lockstep(t0);
+    } else {
+      while (!bus::Shutdown::requested()) {
+        const uint64_t tick = publish();
         const auto due = t0 + std::chrono::duration_cast<Clock::duration>(tick_period * (tick + 1));
         while (Clock::now() < due && !bus::Shutdown::requested())
           bus::Shutdown::wait_for(
               std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(1)));
+        {
+          std::lock_guard lock(mutex_);
+          table_.end_tick();
+        }
+        if (Clock::now() - last_diag > std::chrono::seconds(1)) {
+          publish_diagnostics(std::chrono::duration<double>(Clock::now() - t0).count());
+          last_diag = Clock::now();
+        }
+        if (o_.duration_s > 0 && time_s() >= o_.duration_s - 1e-9) break;
       }
-      {
-        std::lock_guard lock(mutex_);
-        table_.end_tick();
-      }
-      if (Clock::now() - last_diag > std::chrono::seconds(1)) {
-        publish_diagnostics(std::chrono::duration<double>(Clock::now() - t0).count());
-        last_diag = Clock::now();
-      }
-      if (o_.duration_s > 0 && time_s() >= o_.duration_s - 1e-9) break;
     }
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
     publish_diagnostics(wall_s);
@@ -142,6 +140,16 @@ class Simulator {
     return table_.tick();
   }
 
+  void on_control(const msg::SimControl& m, sim::SimTable::Via via) {
+    std::lock_guard lock(mutex_);
+    drops_.received();
+    if (m.table_id() != o_.common.table_id)
+      return drops_.drop("sim_control for table '" + m.table_id() + "', not served here");
+    table_.on_control(control_message(m), via);
+    wake_.notify_one();  // also a registration, which the start waits for
+    advance_if_answered();
+  }
+
   void on_motor(const msg::MotorCommand& m) {
     drops_.received();
     if (m.table_id() != o_.common.table_id)
@@ -150,6 +158,75 @@ class Simulator {
     const std::optional<control::SideMotors> motors = service::decode_motors(m, &error);
     if (!motors) return drops_.drop(error);
     table_.on_motor(m.side(), *motors, m.tick());
+  }
+
+  // Lockstep: the tick whose last answer arrives is stepped and the next one published right
+  // there, on the reader's thread (each hand-off to another thread costs tens of microseconds
+  // here, on lockstep's critical path); this loop only gives up on silent agents and keeps
+  // the diagnostics.
+  void run_lockstep(Clock::time_point t0) {
+    std::unique_lock lock(mutex_);
+    inline_ = true;
+    publish_locked();
+    auto last_diag = Clock::now();
+    const auto timeout = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(o_.lockstep_timeout_s));
+    while (!finished_ && !bus::Shutdown::requested()) {
+      wake_.wait_for(lock, std::chrono::milliseconds(5));
+      if (finished_) break;
+      if (Clock::now() - tick_t0_ > timeout) {
+        for (const std::string& id : table_.give_up())
+          service::log(kName, "agent " + id + " did not answer tick " +
+                                  std::to_string(table_.tick()) + " in " +
+                                  std::to_string(o_.lockstep_timeout_s) +
+                                  " s: no longer waiting for it");
+        advance_if_answered();
+      }
+      if (Clock::now() - last_diag > std::chrono::seconds(1)) {
+        publish_diagnostics_locked(std::chrono::duration<double>(Clock::now() - t0).count());
+        last_diag = Clock::now();
+      }
+    }
+    inline_ = false;
+  }
+
+  // mutex_ held.
+  void advance_if_answered() {
+    while (inline_ && !finished_ && table_.answered()) {
+      const uint64_t tick = table_.tick();
+      const double us = std::chrono::duration<double, std::micro>(Clock::now() - tick_t0_).count();
+      (tick % o_.common.decision_ticks == 0 ? decision_waits_us_ : tick_waits_us_).push_back(us);
+      table_.end_tick();
+      if ((o_.duration_s > 0 && table_.state().time_s >= o_.duration_s - 1e-9) ||
+          bus::Shutdown::requested()) {
+        finished_ = true;
+        wake_.notify_one();
+        return;
+      }
+      publish_locked();
+    }
+  }
+
+  // mutex_ held: publishes the current tick.
+  void publish_locked() {
+    const uint64_t tick = table_.tick();
+    sim::SimTable::TickStart start = table_.begin_tick();
+    if (camera_writer_ && !start.frames.empty()) {
+      std::vector<msg::CameraFrame> frames;
+      for (const sim::CapturedFrame& c : start.frames) frames.push_back(frame_msg(c, tick));
+      frames.back().last_in_tick(true);
+      for (const msg::CameraFrame& f : frames) camera_writer_->write(f);
+    }
+    if (start.state_due) {
+      write_until_sent(state_writer_,
+                       service::to_msg(o_.common.table_id, tick, table_.state(), start.events),
+                       "table_state", tick);
+      ++states_;
+    }
+    write_until_sent(feedback_writer_,
+                     service::feedback_msg(o_.common.table_id, tick, table_.state()),
+                     "rod_feedback", tick);
+    tick_t0_ = Clock::now();
   }
 
   // Publishes the current tick and returns it. Whatever is on the critical path of lockstep
@@ -294,16 +371,23 @@ class Simulator {
   }
 
   void publish_diagnostics(double wall_s) {
-    const uint64_t tick = ticks();
-    diagnostics_writer_.write(service::diagnostics(o_.common.table_id, kName, time_s(), drops_,
-                                                   wall_s > 0 ? tick / wall_s : 0));
+    std::lock_guard lock(mutex_);
+    publish_diagnostics_locked(wall_s);
+  }
+  void publish_diagnostics_locked(double wall_s) {
+    const uint64_t tick = table_.tick();
+    diagnostics_writer_.write(service::diagnostics(o_.common.table_id, kName, table_.state().time_s,
+                                                   drops_, wall_s > 0 ? tick / wall_s : 0));
   }
 
   Options o_;
   sim::SimTable table_;  // mutex_
   std::vector<double> decision_waits_us_, tick_waits_us_;
   uint64_t failed_writes_ = 0;
-  uint64_t states_ = 0;  // table states published
+  uint64_t states_ = 0;        // table states published
+  bool inline_ = false;        // lockstep running: readers step answered ticks (mutex_)
+  bool finished_ = false;      // the duration is reached (mutex_)
+  Clock::time_point tick_t0_;  // when the current tick went out (mutex_)
   bus::Participant participant_;
   bus::Writer<msg::TableState, msg::TableStatePubSubType> state_writer_;
   bus::Writer<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_writer_;
@@ -317,6 +401,7 @@ class Simulator {
   // Last: no callback runs before the rest exists or after it is gone.
   bus::Reader<msg::MotorCommand, msg::MotorCommandPubSubType> motor_reader_;
   bus::Reader<msg::SimControl, msg::SimControlPubSubType> control_reader_;
+  bus::Reader<msg::SimControl, msg::SimControlPubSubType> ack_reader_;
 };
 
 }  // namespace

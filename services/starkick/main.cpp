@@ -79,6 +79,7 @@ class StarKick {
         participant_(name_, o.common.dds_profile),
         command_writer_(participant_, bus::rod_command_topic(kSide)),
         control_writer_(participant_, bus::kSimControlTopic),
+        ack_writer_(participant_, bus::kLockstepAckTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         machine_(config_, kRod, kFigureOnRod, model_.rods[kRod].first_figure + kFigureOnRod,
                  model_.rods[kRod].x_m, figure_nominal_y(model_), lock_, slide_),
@@ -322,8 +323,9 @@ class StarKick {
   bus::Participant participant_;
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> command_writer_;
   service::SimControlWriter control_writer_;
+  service::SimControlWriter ack_writer_;  // the resets' acks
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
-  service::TableReset reset_{control_writer_};
+  service::TableReset reset_{ack_writer_};
   TrialMachine machine_;  // mutex_; holds lock_ and slide_
   std::mutex mutex_;
   std::vector<sim2d::Event> events_;  // since the last step

@@ -74,6 +74,7 @@ class Vision {
         participant_(kName, o.common.dds_profile),
         ball_writer_(participant_, bus::kBallTopic),
         control_writer_(participant_, bus::kSimControlTopic),
+        ack_writer_(participant_, bus::kLockstepAckTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         drops_(kName),
         recorder_(o.csv, o.debug_video) {
@@ -170,7 +171,7 @@ class Vision {
       msg::SimControl a = registration();
       a.kind(static_cast<uint8_t>(lockstep::Kind::Ack));
       a.tick(f.tick);
-      control_writer_.write(a);
+      ack_writer_.write(a);
     }
     recorder_.record(f, t, loop_.pipeline().calibration());
   }
@@ -194,6 +195,7 @@ class Vision {
   bus::Participant participant_;
   bus::Writer<msg::BallEstimate, msg::BallEstimatePubSubType> ball_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> ack_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
   service::DropCounter drops_;
   std::shared_ptr<vision::FrameSource> source_;

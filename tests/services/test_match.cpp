@@ -74,7 +74,7 @@ TEST_F(Match, LockstepMatchEndsWithGoalsAndTheRecordingHoldsEverySample) {
 }
 
 TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
-  ChildProcess cluster(up({"FIRST_TO=0", "TIME_LIMIT_S=150"}), out_ + "/up.log");
+  ChildProcess cluster(up({"FIRST_TO=0", "TIME_LIMIT_S=900"}), out_ + "/up.log");
   // Wait for a goal, then kill -9 the referee; three times, each restarted referee killed once
   // it has refereed again. Over Fast DDS 2.9.1's shared memory a restarted process often never
   // heard its topics again (at the 3rd or 5th kill of a match), and before the 3 s lease a dead
@@ -119,7 +119,8 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
         << "restart " << k << " did not referee:\n"
         << log;
   }
-  // 150 s of table time: the whole test took 19-20 s on a quiet machine.
+  // 900 s of table time, enough for three kills and restarts at 1,400 decision ticks/s (a
+  // table whose referee is down runs on faster): the whole test took about 30 s.
   ASSERT_EQ(cluster.wait(300s), 0) << cluster.output();
   log = cluster.output();
   std::smatch resumed, final_score;

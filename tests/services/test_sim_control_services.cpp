@@ -44,6 +44,7 @@ class Bus {
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> home_commands{
       p, bus::rod_command_topic(0)};
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> sim_control{p, bus::kSimControlTopic};
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> acks{p, bus::kLockstepAckTopic};
 
   std::optional<msg::TableState> state(const std::string& table) {
     std::lock_guard l(mutex);
@@ -259,7 +260,7 @@ TEST_F(Services, KilledReaderIsUnmatchedWithinTheLeaseAndNeverBlocksTheTableStat
   referee.kill(SIGKILL);
   referee.wait();
   msg::TableState s;
-  s.table_id("t0");  // not the referee's table: it would only ack it
+  s.table_id("t0");     // not the referee's table: it would only ack it
   const int n = 22500;  // 9 s at 2,500 states/s
   int failed = 0;
   double unmatched_s = -1, slowest_write_s = 0;
@@ -295,7 +296,7 @@ TEST_F(Services, ResetPutsTheTableInTheGivenState) {
   ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"}, log("sim_reset"));
   Bus b;
   ASSERT_TRUE(eventually([&] { return b.state("t1").has_value(); })) << sim.output();
-  ASSERT_TRUE(b.sim_control.wait_for_readers(1, 5000ms));
+  ASSERT_TRUE(b.acks.wait_for_readers(1, 5000ms));
   msg::SimControl c;
   c.table_id("t1");
   c.agent_id("experiment");
@@ -309,7 +310,7 @@ TEST_F(Services, ResetPutsTheTableInTheGivenState) {
   c.vy_mps(0.0);
   for (int r = 0; r < 8; ++r) c.rod_lateral_m()[r] = 0.01 * (r - 4), c.rod_angle_rad()[r] = 0.1 * r;
   c.tick(b.state("t1")->tick());
-  b.sim_control.write(c);
+  b.acks.write(c);
   // The next states show it: ball at rest where placed, rods where asked (the ball is at rest,
   // the rods hold, so exactly).
   ASSERT_TRUE(eventually(
@@ -350,7 +351,7 @@ TEST_F(Services, ResetPutsTheTableInTheGivenState) {
   c.rod_angle_rad()[2] = std::nan("");
   c.x_m(0.0);
   c.tick(s.tick());
-  b.sim_control.write(c);
+  b.acks.write(c);
   EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t1") >= 1; }, 5s));
   EXPECT_EQ(b.state("t1")->ball().x_m(), 0.3);
 }

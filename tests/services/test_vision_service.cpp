@@ -238,19 +238,16 @@ TEST_F(VisionService, TrackOnAFolderGivesTheSameEstimatesAsTheDdsSource) {
                       dir_ + "/vision.log");
   bus::Participant p("test");
   bus::Writer<msg::CameraFrame, msg::CameraFramePubSubType> frames(p, bus::kCameraFrameTopic);
-  // As in lockstep: each frame is its tick's last, and the next goes once its ack is back. The
-  // service's registration (sim_control keeps it for late joiners) arriving first shows that
-  // its sim_control writer, the acks' one, has matched this reader.
-  std::atomic<bool> registered{false};
+  // As in lockstep: each frame is its tick's last, and the next goes once its ack is back (on
+  // foos/lockstep_ack, once the service's ack writer has matched this reader).
   std::atomic<uint64_t> acked{0};
-  bus::Reader<msg::SimControl, msg::SimControlPubSubType> control_reader(
-      p, bus::kSimControlTopic, [&](msg::SimControl&& c) {
+  bus::Reader<msg::SimControl, msg::SimControlPubSubType> ack_reader(
+      p, bus::kLockstepAckTopic, [&](msg::SimControl&& c) {
         if (c.agent_id() != "foos-vision") return;
-        if (c.kind() == static_cast<uint8_t>(lockstep::Kind::Register)) registered = true;
         if (c.kind() == static_cast<uint8_t>(lockstep::Kind::Ack)) acked = c.tick();
       });
   ASSERT_TRUE(frames.wait_for_readers(1, 10s)) << vision.output();
-  ASSERT_TRUE(eventually([&] { return registered.load(); }, 10s)) << vision.output();
+  ASSERT_TRUE(ack_reader.wait_for_writers(1, 10s)) << vision.output();
   for (size_t i = 0; i < filmed.images.size(); ++i) {
     frames.write(frame_msg(filmed.images[i], i, i / 200.0));
     ASSERT_TRUE(eventually([&] { return acked.load() == i + 1; }, 5s)) << i << vision.output();

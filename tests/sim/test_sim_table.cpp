@@ -84,6 +84,24 @@ TEST_F(SimTableTest, BadBytesAreDroppedNamingTheField) {
   EXPECT_EQ(drops.back(), "sim_control action 6 is unknown (0..3)");
 }
 
+// Registrations on sim_control, acks on lockstep_ack: a message on the other topic is dropped
+// with its reason and does nothing.
+TEST_F(SimTableTest, AMessageOnTheWrongTopicIsDroppedNamingIt) {
+  table.on_control(message("ref", Kind::Register, Role::Referee), SimTable::Via::LockstepAck);
+  EXPECT_TRUE(table.roster().agents().empty());
+  ASSERT_EQ(drops.size(), 1u);
+  EXPECT_EQ(drops.back(), "kind 0 from ref on foos/lockstep_ack: only acks (2) go there");
+  table.on_control(message("ref", Kind::Register, Role::Referee), SimTable::Via::SimControl);
+  table.begin_tick();
+  table.on_control(place(0, 0.1, -0.05, 1.0, 0.0), SimTable::Via::SimControl);
+  EXPECT_EQ(drops.back(), "an ack from ref on foos/sim_control: acks go on foos/lockstep_ack");
+  EXPECT_FALSE(table.answered());
+  EXPECT_FALSE(table.state().ball.in_play);
+  table.on_control(place(0, 0.1, -0.05, 1.0, 0.0), SimTable::Via::LockstepAck);
+  EXPECT_TRUE(table.answered());
+  EXPECT_TRUE(table.state().ball.in_play);
+}
+
 TEST_F(SimTableTest, AnAckPlacesTheBallOnceAndAFutureAckIsStale) {
   table.on_control(place(0, 0.1, -0.05, 1.0, 0.0));
   ASSERT_TRUE(table.state().ball.in_play);

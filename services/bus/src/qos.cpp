@@ -27,7 +27,10 @@ struct TopicQos {
 //   just after another (a goal, then the end) replaced the first before a slow reader (the
 //   recorder) had acknowledged it, and the recording lost it.
 // - sim_control: transient-local, last per agent (keyed by agent id): a simulator that starts
-//   after its agents still learns who registered; stale actions carry their tick and are ignored.
+//   after its agents still learns who registered.
+// - lockstep_ack: the same, so that an ack written before the simulator's reader matched still
+//   arrives; an agent has at most one ack outstanding (the next tick comes only after it), and
+//   stale ones carry their tick and are ignored.
 // - ball: reliable, short history: agents in lockstep read each estimate.
 // - diagnostics: transient-local, last per process: a monitor joining late sees every counter.
 // - camera_frame: reliable, last few: in lockstep the simulator waits for the vision's ack of
@@ -39,7 +42,7 @@ TopicQos topic_qos(const std::string& topic) {
       topic == "foos/motor_command")
     return {true, false, 16};
   if (topic == "foos/match") return {true, true, 1, 32};
-  if (topic == "foos/sim_control") return {true, true, 1};
+  if (topic == "foos/sim_control" || topic == "foos/lockstep_ack") return {true, true, 1};
   if (topic == "foos/ball") return {true, false, 16};
   if (topic == "foos/diagnostics") return {true, true, 1};
   if (topic == "foos/camera_frame") return {true, false, 4};

@@ -51,9 +51,14 @@ void SimTable::on_motor(int side, const control::SideMotors& motors, uint64_t ti
   roster_.answer_all(Role::Control, side, tick);
 }
 
-void SimTable::on_control(const ControlMessage& c) {
+void SimTable::on_control(const ControlMessage& c, Via via) {
   const std::optional<Kind> kind = lockstep::kind_of(c.kind);
   if (!kind) return drop("sim_control kind " + std::to_string(c.kind) + " (0..4)");
+  if (via == Via::SimControl && *kind == Kind::Ack)
+    return drop("an ack from " + c.agent_id + " on foos/sim_control: acks go on foos/lockstep_ack");
+  if (via == Via::LockstepAck && *kind != Kind::Ack)
+    return drop("kind " + std::to_string(c.kind) + " from " + c.agent_id +
+                " on foos/lockstep_ack: only acks (2) go there");
   if (*kind == Kind::Unregister) {
     roster_.remove(c.agent_id);
     return;

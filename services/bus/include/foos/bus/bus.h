@@ -37,6 +37,10 @@ inline constexpr const char* kBallTopic = "foos/ball";
 inline constexpr const char* kMotorCommandTopic = "foos/motor_command";
 inline constexpr const char* kMatchTopic = "foos/match";
 inline constexpr const char* kSimControlTopic = "foos/sim_control";
+// Lockstep acks (SimControl of kind 2), apart from the registrations on sim_control: only
+// foos-sim (and the recorder) reads them, so a referee's ack of each decision tick does not wake
+// the controls, which read sim_control for their players' registrations.
+inline constexpr const char* kLockstepAckTopic = "foos/lockstep_ack";
 inline constexpr const char* kDiagnosticsTopic = "foos/diagnostics";
 inline constexpr const char* kCameraFrameTopic = "foos/camera_frame";
 

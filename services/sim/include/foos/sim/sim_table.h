@@ -70,10 +70,14 @@ class SimTable {
   // A side's motor commands (table frame, by role) answering `tick`: the side's control
   // answered it.
   void on_motor(int side, const control::SideMotors& motors, uint64_t tick);
-  // A sim_control message (of this table). Any message but Unregister registers its agent;
-  // an ack counts once and carries its action, refused when the ball would be placed outside
-  // the field, not finite or faster than 20 m/s.
-  void on_control(const ControlMessage& message);
+  // The topic a message came on: registrations, unregistrations, pause and resume on
+  // foos/sim_control, acks on foos/lockstep_ack (docs/spec.md); a message on the wrong one is
+  // dropped. Any: either (tests, in-process use).
+  enum class Via { Any, SimControl, LockstepAck };
+  // A sim_control or lockstep_ack message (of this table). Any message but Unregister
+  // registers its agent; an ack counts once and carries its action, refused when the ball
+  // would be placed outside the field, not finite or faster than 20 m/s.
+  void on_control(const ControlMessage& message, Via via = Via::Any);
 
   // The tick being published, answered and stepped (0 at the start).
   uint64_t tick() const { return tick_; }
