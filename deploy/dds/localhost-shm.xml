@@ -17,6 +17,11 @@
       <transport_descriptor>
         <transport_id>foos_udp_beside_shm</transport_id>
         <type>UDPv4</type>
+        <!-- 4 MiB socket buffers (bus::kSocketBufferBytes): with the OS default of 208 kB two
+             640x480 camera frames (300 kB each) in one tick overflowed the receiver and waited
+             for a resend; the kernel caps this at net.core.rmem_max / wmem_max. -->
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="foos_localhost_shm" is_default_profile="true">

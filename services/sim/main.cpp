@@ -87,7 +87,10 @@ class Simulator {
         }) {
     table_.on_drop = [this](const std::string& reason) { drops_.drop(reason); };
     table_.on_log = [](const std::string& line) { service::log(kName, line); };
-    if (table_.camera()) camera_writer_.emplace(participant_, bus::kCameraFrameTopic);
+    if (table_.camera()) {
+      camera_writer_.emplace(participant_, bus::kCameraFrameTopic);
+      if (const std::string w = bus::socket_buffer_warning(); !w.empty()) service::log(kName, w);
+    }
   }
 
   int run() {
@@ -124,9 +127,9 @@ class Simulator {
     publish_diagnostics(wall_s);
     if (lockstep) log_lockstep_stats(wall_s);
     service::log(kName, "stopped at t = " + std::to_string(time_s()) + " s after " +
-                            std::to_string(ticks()) + " ticks, " + std::to_string(states_) +
-                            " table states; dropped " + std::to_string(drops_.dropped_count()) +
-                            " commands");
+                            std::to_string(published_ticks_) + " ticks, " +
+                            std::to_string(states_) + " table states; dropped " +
+                            std::to_string(drops_.dropped_count()) + " commands");
     return 0;
   }
 
@@ -226,6 +229,7 @@ class Simulator {
     write_until_sent(feedback_writer_,
                      service::feedback_msg(o_.common.table_id, tick, table_.state()),
                      "rod_feedback", tick);
+    ++published_ticks_;
     tick_t0_ = Clock::now();
   }
 
@@ -254,6 +258,7 @@ class Simulator {
       ++states_;
     }
     write_until_sent(feedback_writer_, feedback, "rod_feedback", tick);
+    ++published_ticks_;
     return tick;
   }
 
@@ -384,10 +389,11 @@ class Simulator {
   sim::SimTable table_;  // mutex_
   std::vector<double> decision_waits_us_, tick_waits_us_;
   uint64_t failed_writes_ = 0;
-  uint64_t states_ = 0;        // table states published
-  bool inline_ = false;        // lockstep running: readers step answered ticks (mutex_)
-  bool finished_ = false;      // the duration is reached (mutex_)
-  Clock::time_point tick_t0_;  // when the current tick went out (mutex_)
+  uint64_t published_ticks_ = 0;  // ticks published (rod_feedback), the last maybe unanswered
+  uint64_t states_ = 0;           // table states published
+  bool inline_ = false;           // lockstep running: readers step answered ticks (mutex_)
+  bool finished_ = false;         // the duration is reached (mutex_)
+  Clock::time_point tick_t0_;     // when the current tick went out (mutex_)
   bus::Participant participant_;
   bus::Writer<msg::TableState, msg::TableStatePubSubType> state_writer_;
   bus::Writer<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_writer_;

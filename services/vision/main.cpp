@@ -98,6 +98,8 @@ class Vision {
                             std::to_string(size_.width) + "x" + std::to_string(size_.height) +
                             ", predicting " + std::to_string(predict_ahead_s_ * 1000) +
                             " ms ahead");
+    if (pushed_)
+      if (const std::string w = bus::socket_buffer_warning(); !w.empty()) service::log(kName, w);
     if (pushed_) {
       announce();
       frame_reader_.emplace(participant_, bus::kCameraFrameTopic,

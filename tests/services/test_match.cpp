@@ -2,11 +2,15 @@
 // own process on DDS (a private domain per test).
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <csignal>
 #include <filesystem>
 #include <regex>
 
 #include "child_process.h"
+#include "foos/bus/bus.h"
 #include "foos/recording/recording.h"
+#include "foosPubSubTypes.h"
 
 namespace foos {
 namespace {
@@ -180,6 +184,57 @@ TEST_F(Match, VisionInTheLoopMatchPlaysToItsEnd) {
     // machine (the wait is 0.5 s of wall time).
     EXPECT_LE(std::stoi(m[2]), 2 + std::stoi(m[1]) / 100) << side;
   }
+}
+
+// The camera frames' transport survives a SIGKILL: foos-vision killed three times mid-match,
+// each time once its restart has tracked again, is restarted by the launcher and hears
+// foos/camera_frame again (its estimates arrive on foos/ball), and the match plays to its end.
+// Over Fast DDS 2.9.1's shared memory a restarted process often never heard its topics again;
+// over UDP (deploy/dds/localhost.xml) it must, every time.
+TEST_F(Match, KilledVisionIsRestartedAndTracksAgain) {
+  std::vector<std::string> argv = {
+      bin("foos"),
+      "up",
+      std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match-vision.yaml",
+      "--set",
+      "OUT=" + out_,
+      "--set",
+      "TABLE_ID=t",
+      "--set",
+      "FIRST_TO=0",
+      "--set",
+      "TIME_LIMIT_S=60"};
+  ChildProcess cluster(argv, out_ + "/up.log");
+  std::atomic<int> estimates{0};
+  bus::Participant p("test-ball-reader");
+  bus::Reader<msg::BallEstimate, msg::BallEstimatePubSubType> balls(
+      p, bus::kBallTopic, [&](msg::BallEstimate&&) { ++estimates; });
+  std::string log;
+  constexpr int kKills = 3;
+  for (int k = 0; k <= kKills; ++k) {
+    // Started (again), and tracking: a second of frames (200) estimated since.
+    ASSERT_TRUE(eventually(
+        [&] {
+          log = cluster.output();
+          size_t at = 0, starts = 0;
+          while ((at = log.find("vision: started, pid ", at)) != std::string::npos) ++starts, ++at;
+          return starts >= static_cast<size_t>(k + 1);
+        },
+        30s))
+        << log;
+    const int before = estimates.load();
+    ASSERT_TRUE(eventually([&] { return estimates.load() >= before + 200; }, 30s))
+        << "restart " << k << " did not track again:\n"
+        << cluster.output();
+    if (k == kKills) break;
+    const long long pid = number_after(cluster.output(), "vision: started, pid ");
+    ASSERT_GT(pid, 0);
+    ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0);
+  }
+  ASSERT_EQ(cluster.wait(120s), 0) << cluster.output();
+  log = cluster.output();
+  EXPECT_NE(log.find("final score: home"), std::string::npos) << log;
+  EXPECT_NE(log.find("vision: restart 3"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -1,14 +1,15 @@
 #include "foos/bus/bus.h"
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <pthread.h>
 
 #include <csignal>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <filesystem>
-#include <mutex>
+#include <fstream>
 #include <map>
+#include <mutex>
 #include <thread>
 
 namespace foos::bus {
@@ -109,12 +110,30 @@ dds::DomainParticipantQos base_qos(const std::string& profile_file) {
   if (!fastrtps.empty()) return profile_qos(fastrtps, "FASTRTPS_DEFAULT_PROFILES_FILE");
   dds::DomainParticipantQos qos;
   qos.transport().use_builtin_transports = false;
-  qos.transport().user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->sendBufferSize = udp->receiveBufferSize = kSocketBufferBytes;
+  qos.transport().user_transports.push_back(udp);
   return qos;
 }
 
 }  // namespace
+
+std::string socket_buffer_warning() {
+  std::string low;
+  for (const char* name : {"rmem_max", "wmem_max"}) {
+    std::ifstream in(std::string("/proc/sys/net/core/") + name);
+    long value = 0;
+    if (in >> value && value < kSocketBufferBytes)
+      low += std::string(low.empty() ? "" : ", ") + "net.core." + name + " is " +
+             std::to_string(value) + " bytes";
+  }
+  if (low.empty()) return "";
+  return low + ": UDP socket buffers are capped below " + std::to_string(kSocketBufferBytes) +
+         " bytes, so camera frames may overflow them and wait for a resend (raise them with "
+         "sysctl -w net.core.rmem_max=" +
+         std::to_string(kSocketBufferBytes) +
+         " net.core.wmem_max=" + std::to_string(kSocketBufferBytes) + ")";
+}
 
 Participant::Participant(const std::string& name, const std::string& profile_file) {
   auto* factory = dds::DomainParticipantFactory::get_instance();

@@ -44,6 +44,15 @@ inline constexpr const char* kLockstepAckTopic = "foos/lockstep_ack";
 inline constexpr const char* kDiagnosticsTopic = "foos/diagnostics";
 inline constexpr const char* kCameraFrameTopic = "foos/camera_frame";
 
+// UDP socket buffers asked for (deploy/dds/*.xml ask the same): with the OS default (208 kB)
+// the two 640x480 camera frames of a tick (300 kB each) overflowed the receiver, and lockstep
+// waited for the resend: 20 decision ticks/s with vision in the loop, 257 with these. The
+// kernel caps them at net.core.rmem_max and wmem_max (socket_buffer_warning()).
+inline constexpr int kSocketBufferBytes = 4 * 1024 * 1024;
+// A warning to log when the kernel's limits cap the socket buffers below kSocketBufferBytes
+// (naming the sysctl that raises them), else empty.
+std::string socket_buffer_warning();
+
 // How long a participant that stopped announcing itself (killed, unplugged) stays matched, in
 // seconds, unless a profile file sets another lease (see Participant).
 inline constexpr int kLeaseS = 3;
