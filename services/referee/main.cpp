@@ -112,10 +112,11 @@ class RefereeService {
       ended_cv_.wait_for(lock, std::chrono::milliseconds(200));
     }
     if (!ended_) return 0;
-    // Stay registered no longer: the simulator must not wait for a referee that is gone.
-    msg::SimControl bye = base();
-    bye.kind(static_cast<uint8_t>(lockstep::Kind::Unregister));
-    control_writer_.write(bye);
+    // Still registered: in lockstep the table holds at the next decision tick, which no referee
+    // answers, until the cluster stops it (foos up stops every process once this one ends), so
+    // the recording ends with the match. Unregistered, the table went on without a referee
+    // until stopped: 22 s of table time after the final whistle at 2,200 decision ticks/s. A
+    // table left running would give up on the referee after --lockstep-timeout-s.
     lock.unlock();
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let the last samples out
     return 0;
