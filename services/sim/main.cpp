@@ -14,6 +14,7 @@
 #include "foos/bus/bus.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
+#include "foos/sim/sim_loop.h"
 #include "foos/sim/sim_table.h"
 
 using namespace foos;
@@ -60,25 +61,49 @@ sim::ControlMessage control_message(const msg::SimControl& m) {
   return c;
 }
 
+msg::CameraFrame frame_msg(const std::string& table_id, const sim::CapturedFrame& c,
+                           uint64_t tick) {
+  msg::CameraFrame f;
+  f.table_id(table_id);
+  f.camera_id("sim");
+  f.frame_index(c.frame_index);
+  f.capture_time_s(c.capture_time_s);
+  f.exposure_s(c.exposure_s);
+  f.width(static_cast<uint16_t>(c.image.cols));
+  f.height(static_cast<uint16_t>(c.image.rows));
+  f.channels(static_cast<uint8_t>(c.image.channels()));
+  f.data().assign(c.image.data, c.image.data + c.image.total() * c.image.elemSize());
+  f.tick(tick);
+  return f;
+}
+
+sim::SimLoopConfig loop_config(const Options& o) {
+  sim::SimLoopConfig c;
+  c.lockstep = o.clock == "lockstep";
+  c.lockstep_timeout_s = o.lockstep_timeout_s;
+  c.duration_s = o.duration_s;
+  c.decision_ticks = o.common.decision_ticks;
+  return c;
+}
+
 class Simulator {
  public:
   explicit Simulator(const Options& o)
       : o_(o),
         table_(service::load_model(o.common), table_config(o)),
+        loop_(
+            table_, loop_config(o), [this](const sim::SimTable::TickStart& t) { publish(t); },
+            [](const std::string& line) { service::log(kName, line); }),
         participant_(kName, o.common.dds_profile),
         state_writer_(participant_, bus::kTableStateTopic),
         feedback_writer_(participant_, bus::kRodFeedbackTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         drops_(kName),
-        // Inputs are handled on the readers' threads, under mutex_, the moment they arrive; the
-        // loop is woken once a tick, when the last answer is in, not once per sample (each
-        // wake-up is tens of microseconds here, on lockstep's critical path).
+        // Inputs are handled on the readers' threads, under mutex_, the moment they arrive; in
+        // lockstep the last answer of a tick steps it and publishes the next right there (each
+        // hand-off to another thread costs tens of microseconds here, on the critical path).
         motor_reader_(participant_, bus::kMotorCommandTopic,
-                      [this](msg::MotorCommand&& m) {
-                        std::lock_guard lock(mutex_);
-                        on_motor(m);
-                        advance_if_answered();
-                      }),
+                      [this](msg::MotorCommand&& m) { on_motor(m); }),
         control_reader_(
             participant_, bus::kSimControlTopic,
             [this](msg::SimControl&& m) { on_control(m, sim::SimTable::Via::SimControl); }),
@@ -93,56 +118,49 @@ class Simulator {
     }
   }
 
+  // This loop keeps the time: the start, real time's pace, lockstep's timeouts, diagnostics.
   int run() {
     const bool lockstep = o_.clock == "lockstep";
     service::log(kName, "table " + o_.common.table_id + ", " + o_.clock + " clock, tick " +
                             std::to_string(o_.common.tick_steps) + " ms, table_state every " +
                             std::to_string(o_.common.decision_ticks) + " ticks");
-    const auto tick_period =
-        std::chrono::duration<double>(o_.common.tick_steps * table_.model().step_s);
-    wait_for_registrations();
+    const auto tick_period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(o_.common.tick_steps * table_.model().step_s));
+    std::unique_lock lock(mutex_);
+    if (!wait_for_registrations(lock)) return 0;
     const auto t0 = Clock::now();
-    auto last_diag = Clock::now();
-    if (lockstep) {
-      run_lockstep(t0);
-    } else {
-      while (!bus::Shutdown::requested()) {
-        const uint64_t tick = publish();
-        const auto due = t0 + std::chrono::duration_cast<Clock::duration>(tick_period * (tick + 1));
-        while (Clock::now() < due && !bus::Shutdown::requested())
-          bus::Shutdown::wait_for(
-              std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(1)));
-        {
-          std::lock_guard lock(mutex_);
-          table_.end_tick();
-        }
-        if (Clock::now() - last_diag > std::chrono::seconds(1)) {
-          publish_diagnostics(std::chrono::duration<double>(Clock::now() - t0).count());
-          last_diag = Clock::now();
-        }
-        if (o_.duration_s > 0 && time_s() >= o_.duration_s - 1e-9) break;
+    auto last_diag = t0;
+    loop_.start();
+    auto due = t0 + tick_period;  // real time: when the current tick is stepped
+    bool free_running = false;
+    while (!loop_.finished() && !bus::Shutdown::requested()) {
+      if (lockstep) {
+        // A table that runs free (no agent to wait for) is stepped from here, a batch at a
+        // time, the lock let go in between; otherwise the readers step it.
+        wake_.wait_for(lock,
+                       free_running ? std::chrono::milliseconds(0) : std::chrono::milliseconds(5));
+        free_running = loop_.poll();
+      } else if (wake_.wait_until(lock, due) == std::cv_status::timeout) {
+        loop_.step();
+        due += tick_period;
+      }
+      if (Clock::now() - last_diag > std::chrono::seconds(1)) {
+        publish_diagnostics(std::chrono::duration<double>(Clock::now() - t0).count());
+        last_diag = Clock::now();
       }
     }
+    loop_.stop();
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
     publish_diagnostics(wall_s);
-    if (lockstep) log_lockstep_stats(wall_s);
-    service::log(kName, "stopped at t = " + std::to_string(time_s()) + " s after " +
-                            std::to_string(published_ticks_) + " ticks, " +
+    if (lockstep) service::log(kName, loop_.summary(wall_s));
+    service::log(kName, "stopped at t = " + std::to_string(table_.state().time_s) + " s after " +
+                            std::to_string(loop_.published_ticks()) + " ticks, " +
                             std::to_string(states_) + " table states; dropped " +
                             std::to_string(drops_.dropped_count()) + " commands");
     return 0;
   }
 
  private:
-  double time_s() {
-    std::lock_guard lock(mutex_);
-    return table_.state().time_s;
-  }
-  uint64_t ticks() {
-    std::lock_guard lock(mutex_);
-    return table_.tick();
-  }
-
   void on_control(const msg::SimControl& m, sim::SimTable::Via via) {
     std::lock_guard lock(mutex_);
     drops_.received();
@@ -150,10 +168,11 @@ class Simulator {
       return drops_.drop("sim_control for table '" + m.table_id() + "', not served here");
     table_.on_control(control_message(m), via);
     wake_.notify_one();  // also a registration, which the start waits for
-    advance_if_answered();
+    advance();
   }
 
   void on_motor(const msg::MotorCommand& m) {
+    std::lock_guard lock(mutex_);
     drops_.received();
     if (m.table_id() != o_.common.table_id)
       return drops_.drop("motor_command for table '" + m.table_id() + "', not served here");
@@ -161,62 +180,24 @@ class Simulator {
     const std::optional<control::SideMotors> motors = service::decode_motors(m, &error);
     if (!motors) return drops_.drop(error);
     table_.on_motor(m.side(), *motors, m.tick());
+    advance();
   }
 
-  // Lockstep: the tick whose last answer arrives is stepped and the next one published right
-  // there, on the reader's thread (each hand-off to another thread costs tens of microseconds
-  // here, on lockstep's critical path); this loop only gives up on silent agents and keeps
-  // the diagnostics.
-  void run_lockstep(Clock::time_point t0) {
-    std::unique_lock lock(mutex_);
-    inline_ = true;
-    publish_locked();
-    auto last_diag = Clock::now();
-    const auto timeout = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(o_.lockstep_timeout_s));
-    while (!finished_ && !bus::Shutdown::requested()) {
-      wake_.wait_for(lock, std::chrono::milliseconds(5));
-      if (finished_) break;
-      if (Clock::now() - tick_t0_ > timeout) {
-        for (const std::string& id : table_.give_up())
-          service::log(kName, "agent " + id + " did not answer tick " +
-                                  std::to_string(table_.tick()) + " in " +
-                                  std::to_string(o_.lockstep_timeout_s) +
-                                  " s: no longer waiting for it");
-        advance_if_answered();
-      }
-      if (Clock::now() - last_diag > std::chrono::seconds(1)) {
-        publish_diagnostics_locked(std::chrono::duration<double>(Clock::now() - t0).count());
-        last_diag = Clock::now();
-      }
-    }
-    inline_ = false;
+  // mutex_ held: lockstep steps the answered ticks, unless a shutdown was asked for.
+  void advance() {
+    if (bus::Shutdown::requested()) loop_.stop();
+    if (loop_.advance()) wake_.notify_one();  // running free: the loop goes on
   }
 
-  // mutex_ held.
-  void advance_if_answered() {
-    while (inline_ && !finished_ && table_.answered()) {
-      const uint64_t tick = table_.tick();
-      const double us = std::chrono::duration<double, std::micro>(Clock::now() - tick_t0_).count();
-      (tick % o_.common.decision_ticks == 0 ? decision_waits_us_ : tick_waits_us_).push_back(us);
-      table_.end_tick();
-      if ((o_.duration_s > 0 && table_.state().time_s >= o_.duration_s - 1e-9) ||
-          bus::Shutdown::requested()) {
-        finished_ = true;
-        wake_.notify_one();
-        return;
-      }
-      publish_locked();
-    }
-  }
-
-  // mutex_ held: publishes the current tick.
-  void publish_locked() {
+  // mutex_ held. Whatever is on the critical path of lockstep first: the camera frames (the
+  // vision's estimate is on the players' path; it acks the tick after the last of them), then
+  // on decision ticks the table state the players need, then the feedback the controls need.
+  void publish(const sim::SimTable::TickStart& start) {
     const uint64_t tick = table_.tick();
-    sim::SimTable::TickStart start = table_.begin_tick();
     if (camera_writer_ && !start.frames.empty()) {
       std::vector<msg::CameraFrame> frames;
-      for (const sim::CapturedFrame& c : start.frames) frames.push_back(frame_msg(c, tick));
+      for (const sim::CapturedFrame& c : start.frames)
+        frames.push_back(frame_msg(o_.common.table_id, c, tick));
       frames.back().last_in_tick(true);
       for (const msg::CameraFrame& f : frames) camera_writer_->write(f);
     }
@@ -229,52 +210,6 @@ class Simulator {
     write_until_sent(feedback_writer_,
                      service::feedback_msg(o_.common.table_id, tick, table_.state()),
                      "rod_feedback", tick);
-    ++published_ticks_;
-    tick_t0_ = Clock::now();
-  }
-
-  // Publishes the current tick and returns it. Whatever is on the critical path of lockstep
-  // first: the camera frames (the vision's estimate is on the players' path; it acks the tick
-  // after the last of them), then on decision ticks the table state the players need, then the
-  // feedback the controls need.
-  uint64_t publish() {
-    msg::RodFeedback feedback;
-    std::optional<msg::TableState> table;
-    std::vector<msg::CameraFrame> frames;
-    uint64_t tick;
-    {
-      std::lock_guard lock(mutex_);  // a reset or a placed ball changes the state
-      tick = table_.tick();
-      sim::SimTable::TickStart start = table_.begin_tick();
-      feedback = service::feedback_msg(o_.common.table_id, tick, table_.state());
-      if (start.state_due)
-        table = service::to_msg(o_.common.table_id, tick, table_.state(), start.events);
-      for (const sim::CapturedFrame& c : start.frames) frames.push_back(frame_msg(c, tick));
-    }
-    if (!frames.empty()) frames.back().last_in_tick(true);
-    for (const msg::CameraFrame& f : frames) camera_writer_->write(f);
-    if (table) {
-      write_until_sent(state_writer_, *table, "table_state", tick);
-      ++states_;
-    }
-    write_until_sent(feedback_writer_, feedback, "rod_feedback", tick);
-    ++published_ticks_;
-    return tick;
-  }
-
-  msg::CameraFrame frame_msg(const sim::CapturedFrame& c, uint64_t tick) const {
-    msg::CameraFrame f;
-    f.table_id(o_.common.table_id);
-    f.camera_id("sim");
-    f.frame_index(c.frame_index);
-    f.capture_time_s(c.capture_time_s);
-    f.exposure_s(c.exposure_s);
-    f.width(static_cast<uint16_t>(c.image.cols));
-    f.height(static_cast<uint16_t>(c.image.rows));
-    f.channels(static_cast<uint8_t>(c.image.channels()));
-    f.data().assign(c.image.data, c.image.data + c.image.total() * c.image.elemSize());
-    f.tick(tick);
-    return f;
   }
 
   // A reliable keep-all writer whose history is full (a reader that stopped acknowledging:
@@ -296,112 +231,45 @@ class Simulator {
     }
   }
 
-  void wait_for_registrations() {
-    const lockstep::Roster& roster = table_.roster();
-    // Every registered agent's reader must have matched too, or it misses the first ticks
-    // (volatile topics) and lockstep loses it: controls read rod_feedback, players and
-    // referees table_state.
-    auto matched = [&] {
-      const int controls = roster.count(lockstep::Role::Control);
-      const int others = static_cast<int>(roster.agents().size()) - controls;
-      return feedback_writer_.matched() >= controls && state_writer_.matched() >= others;
+  // mutex_ held; false on shutdown. Says again every 5 s what it still lacks, so that a
+  // cluster that cannot start (a crashed recorder, a player that never came) shows it.
+  bool wait_for_registrations(std::unique_lock<std::mutex>& lock) {
+    const sim::StartConditions wanted{o_.wait_agents, o_.wait_players, o_.wait_readers};
+    auto lacking = [&] {
+      return sim::waiting_for(table_.roster(), wanted, state_writer_.matched(),
+                              feedback_writer_.matched());
     };
-    auto ready = [&] {
-      return roster.waited_count() >= o_.wait_agents &&
-             roster.count(lockstep::Role::Player) >= o_.wait_players &&
-             state_writer_.matched() >= o_.wait_readers && matched();
-    };
-    std::unique_lock lock(mutex_);
-    if (ready()) return;
-    service::log(kName, "waiting for " + std::to_string(o_.wait_agents) + " agents and " +
-                            std::to_string(o_.wait_players) + " players to register and " +
-                            std::to_string(o_.wait_readers) + " table_state readers");
-    // Said again every 5 s, so that a cluster that cannot start (a crashed recorder, a player
-    // that never came) shows what it lacks.
-    auto said = Clock::now();
-    while (!ready() && !bus::Shutdown::requested()) {
-      wake_.wait_for(lock, std::chrono::milliseconds(50));
-      if (Clock::now() - said > std::chrono::seconds(5) && !ready()) {
-        service::log(kName, "still waiting: " + std::to_string(roster.waited_count()) + " of " +
-                                std::to_string(o_.wait_agents) + " agents and " +
-                                std::to_string(roster.count(lockstep::Role::Player)) + " of " +
-                                std::to_string(o_.wait_players) + " players registered, " +
-                                std::to_string(state_writer_.matched()) + " of " +
-                                std::to_string(o_.wait_readers) + " table_state readers");
+    auto said = Clock::now() - std::chrono::seconds(5);
+    for (std::string lack = lacking(); !lack.empty(); lack = lacking()) {
+      if (bus::Shutdown::requested()) return false;
+      if (Clock::now() - said >= std::chrono::seconds(5)) {
+        service::log(kName, "waiting: " + lack);
         said = Clock::now();
       }
+      wake_.wait_for(lock, std::chrono::milliseconds(50));
     }
+    return true;
   }
 
-  // Lockstep: every registered agent that answers this tick must have; one that stays silent
-  // for lockstep_timeout_s is marked lost (logged) so a crashed agent cannot stall the table.
-  void wait_for_answers(uint64_t tick) {
-    const auto started = Clock::now();
-    const auto deadline = started + std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double>(o_.lockstep_timeout_s));
-    std::unique_lock lock(mutex_);
-    // Slices of 5 ms, to notice a shutdown.
-    while (!table_.answered() && !bus::Shutdown::requested()) {
-      if (Clock::now() > deadline) {
-        for (const std::string& id : table_.give_up())
-          service::log(kName, "agent " + id + " did not answer tick " + std::to_string(tick) +
-                                  " in " + std::to_string(o_.lockstep_timeout_s) +
-                                  " s: no longer waiting for it");
-        break;
-      }
-      wake_.wait_until(lock, std::min(deadline, Clock::now() + std::chrono::milliseconds(5)));
-    }
-    const double us = std::chrono::duration<double, std::micro>(Clock::now() - started).count();
-    (tick % o_.common.decision_ticks == 0 ? decision_waits_us_ : tick_waits_us_).push_back(us);
-  }
-
-  // What lockstep cost: the wall time from publishing a tick to its last answer, on decision
-  // ticks (sim -> players -> controls -> sim) and on the others (sim -> controls -> sim).
-  void log_lockstep_stats(double wall_s) {
-    auto pct = [](std::vector<double> v, double q) {
-      if (v.empty()) return 0.0;
-      std::sort(v.begin(), v.end());
-      return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
-    };
-    const double ticks = static_cast<double>(this->ticks());
-    char line[256];
-    std::snprintf(
-        line, sizeof line,
-        "lockstep: %.0f ticks/s, %.0f decision ticks/s; wait per decision tick median %.1f us "
-        "p99 %.1f us (n %zu); per other tick median %.1f us p99 %.1f us (n %zu)",
-        ticks / wall_s, ticks / wall_s / o_.common.decision_ticks, pct(decision_waits_us_, 0.5),
-        pct(decision_waits_us_, 0.99), decision_waits_us_.size(), pct(tick_waits_us_, 0.5),
-        pct(tick_waits_us_, 0.99), tick_waits_us_.size());
-    service::log(kName, line);
-  }
-
+  // mutex_ held.
   void publish_diagnostics(double wall_s) {
-    std::lock_guard lock(mutex_);
-    publish_diagnostics_locked(wall_s);
-  }
-  void publish_diagnostics_locked(double wall_s) {
-    const uint64_t tick = table_.tick();
     diagnostics_writer_.write(service::diagnostics(o_.common.table_id, kName, table_.state().time_s,
-                                                   drops_, wall_s > 0 ? tick / wall_s : 0));
+                                                   drops_,
+                                                   wall_s > 0 ? table_.tick() / wall_s : 0));
   }
 
   Options o_;
   sim::SimTable table_;  // mutex_
-  std::vector<double> decision_waits_us_, tick_waits_us_;
+  sim::SimLoop loop_;    // mutex_
   uint64_t failed_writes_ = 0;
-  uint64_t published_ticks_ = 0;  // ticks published (rod_feedback), the last maybe unanswered
-  uint64_t states_ = 0;           // table states published
-  bool inline_ = false;           // lockstep running: readers step answered ticks (mutex_)
-  bool finished_ = false;         // the duration is reached (mutex_)
-  Clock::time_point tick_t0_;     // when the current tick went out (mutex_)
+  uint64_t states_ = 0;  // table states published
   bus::Participant participant_;
   bus::Writer<msg::TableState, msg::TableStatePubSubType> state_writer_;
   bus::Writer<msg::RodFeedback, msg::RodFeedbackPubSubType> feedback_writer_;
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
   std::optional<bus::Writer<msg::CameraFrame, msg::CameraFramePubSubType>> camera_writer_;
   service::DropCounter drops_;
-  // Guards the table: the readers' threads hand it their samples at once; the loop publishes,
-  // waits and steps.
+  // Guards the table and its loop: the readers' threads hand them their samples at once.
   std::mutex mutex_;
   std::condition_variable wake_;
   // Last: no callback runs before the rest exists or after it is gone.
