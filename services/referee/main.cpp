@@ -72,7 +72,8 @@ class RefereeService {
   explicit RefereeService(const Options& o)
       : o_(o),
         state_file_(state_file_of(o)),
-        referee_(model_, load_rules(o), o.common.decision_ticks, saved_match(o, state_file_)),
+        saved_(saved_match(o, state_file_)),
+        referee_(model_, load_rules(o), o.common.decision_ticks, saved_),
         participant_(kName, o.common.dds_profile),
         match_writer_(participant_, bus::kMatchTopic),
         control_writer_(participant_, bus::kSimControlTopic),
@@ -85,7 +86,7 @@ class RefereeService {
         }) {
     if (auto dir = std::filesystem::path(state_file_).parent_path(); !dir.empty())
       std::filesystem::create_directories(dir);
-    if (saved_match(o, state_file_))
+    if (saved_)
       service::log(kName, "resumed the match from " + state_file_ + ": " + referee_.score_text() +
                               ", phase " + sim2d::to_string(referee_.match().phase()));
   }
@@ -199,7 +200,8 @@ class RefereeService {
   Options o_;
   sim2d::TableModel model_ = service::load_model(o_.common);
   std::string state_file_;
-  referee::Referee referee_;  // mutex_
+  std::optional<sim2d::MatchSnapshot> saved_;  // the match the state file held, if any
+  referee::Referee referee_;                   // mutex_
   uint64_t seq_ = 0;
   bool ended_ = false;  // mutex_
   Clock::time_point last_status_ = Clock::now();
