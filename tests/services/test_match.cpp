@@ -190,7 +190,8 @@ TEST_F(Match, VisionInTheLoopMatchPlaysToItsEnd) {
 // each time once its restart has tracked again, is restarted by the launcher and hears
 // foos/camera_frame again (its estimates arrive on foos/ball), and the match plays to its end.
 // Over Fast DDS 2.9.1's shared memory a restarted process often never heard its topics again;
-// over UDP (deploy/dds/localhost.xml) it must, every time.
+// over UDP (deploy/dds/localhost.xml) it must, every time. 33 s with a stock kernel's 208 kB
+// socket buffers (net.core.rmem_max), 11 s with 4 MiB.
 TEST_F(Match, KilledVisionIsRestartedAndTracksAgain) {
   std::vector<std::string> argv = {
       bin("foos"),
@@ -203,7 +204,7 @@ TEST_F(Match, KilledVisionIsRestartedAndTracksAgain) {
       "--set",
       "FIRST_TO=0",
       "--set",
-      "TIME_LIMIT_S=60"};
+      "TIME_LIMIT_S=20"};
   ChildProcess cluster(argv, out_ + "/up.log");
   std::atomic<int> estimates{0};
   bus::Participant p("test-ball-reader");
@@ -231,7 +232,7 @@ TEST_F(Match, KilledVisionIsRestartedAndTracksAgain) {
     ASSERT_GT(pid, 0);
     ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0);
   }
-  ASSERT_EQ(cluster.wait(120s), 0) << cluster.output();
+  ASSERT_EQ(cluster.wait(300s), 0) << cluster.output();
   log = cluster.output();
   EXPECT_NE(log.find("final score: home"), std::string::npos) << log;
   EXPECT_NE(log.find("vision: restart 3"), std::string::npos) << log;
