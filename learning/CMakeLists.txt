@@ -18,6 +18,7 @@ add_library(foos_learning STATIC
   src/curriculum.cpp
   src/policy_runner.cpp
   src/policy_player.cpp
+  src/policy_agent.cpp
   ${FOOS_LEARNING_PROTO_SRCS}
 )
 target_include_directories(foos_learning PUBLIC include ${CMAKE_CURRENT_BINARY_DIR})

@@ -26,6 +26,7 @@
 #include "foos/bus/bus.h"
 #include "foos/config/yaml_config.h"
 #include "foos/control/players.h"
+#include "foos/learning/policy_agent.h"
 #include "foos/learning/policy_runner.h"
 #include "foos/learning/task_factory.h"
 #include "foos/service/announcer.h"
@@ -67,10 +68,7 @@ class Agent {
         side_(o.side == "home" ? 0 : 1),
         name_("foos-agent." + o.side),
         model_(service::load_model(o.common)),
-        runner_(load_runner(o)),
-        task_(make_task(o)),
-        roles_(task_->controlled_roles()),
-        history_(task_->layout()),
+        agent_(make_agent(o, model_, side_)),
         drops_(name_),
         participant_(name_, o.common.dds_profile),
         command_writer_(participant_, bus::rod_command_topic(side_)),
@@ -79,41 +77,31 @@ class Agent {
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         input_(participant_, o.common, o.ball, o.ball_wait_s, mutex_,
                [this](const msg::TableState& m) { decide(m); }) {
-    check_policy_fits_task();
-    if (!o.extra.empty() && static_cast<int>(o.extra.size()) != task_->layout().extra)
-      throw ConfigFailure("--extra: the task " + task_->name() + " takes " +
-                          std::to_string(task_->layout().extra) + " extra inputs, got " +
-                          std::to_string(o.extra.size()));
-    const double period = o.common.decision_ticks * o.common.tick_steps * model_.step_s;
+    const double period = decision_period_s(o, model_);
     if (std::abs(period - control::kDecisionPeriod_s) > 1e-9)
       service::log(name_, "warning: decisions every " + std::to_string(period) +
                               " s, the policy was trained at " +
                               std::to_string(control::kDecisionPeriod_s) + " s");
-    if (o_.episode_s == 0)
-      o_.episode_s = task_->max_decisions() > 0 ? task_->max_decisions() * period : 1e300;
-    task_->reset(o.episode_seed);
-    extra_ = o.extra.empty() ? task_->extra_inputs() : o.extra;
-    obs_.resize(runner_.observation_size());
     if (!o.log_actions.empty()) {
       actions_log_.open(o.log_actions);
       if (!actions_log_) throw std::runtime_error(o.log_actions + ": cannot write");
       actions_log_ << "tick,time_s";
-      for (int i = 0; i < runner_.observation_size(); ++i) actions_log_ << ",obs" << i;
-      for (int i = 0; i < 2 * runner_.rods(); ++i) actions_log_ << ",action" << i;
+      for (int i = 0; i < agent_.runner().observation_size(); ++i) actions_log_ << ",obs" << i;
+      for (int i = 0; i < 2 * agent_.runner().rods(); ++i) actions_log_ << ",action" << i;
       actions_log_ << "\n";
     }
   }
 
   int run() {
     std::string rods;
-    for (control::Role r : roles_)
+    for (control::Role r : agent_.roles())
       rods += (rods.empty() ? "" : ", ") + sim2d::rod_id(side_ * 4 + static_cast<int>(r));
-    service::log(
-        name_,
-        "playing " + o_.policy + " (" + runner_.policy().task + ", " +
-            learning::describe_actions(runner_.action_space(), runner_.policy().discrete_power) +
-            ", " + (o_.stochastic ? "stochastic" : "greedy") + ") on " + rods + " from " + "the " +
-            input_.ball_name() + (o_.reset_episodes ? ", resetting episodes" : ""));
+    service::log(name_, "playing " + o_.policy + " (" + agent_.runner().policy().task + ", " +
+                            learning::describe_actions(agent_.runner().action_space(),
+                                                       agent_.runner().policy().discrete_power) +
+                            ", " + (o_.stochastic ? "stochastic" : "greedy") + ") on " + rods +
+                            " from " + "the " + input_.ball_name() +
+                            (o_.reset_episodes ? ", resetting episodes" : ""));
     auto last_diag = std::chrono::steady_clock::now();
     service::Announcer announcer;
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
@@ -134,9 +122,9 @@ class Agent {
     input_.stop();
     diagnostics_writer_.write(
         service::diagnostics(o_.common.table_id, name_, last_time_s_, drops_, 0));
-    service::log(name_, "stopped after " + std::to_string(decisions_) + " decisions, " +
+    service::log(name_, "stopped after " + std::to_string(agent_.decisions()) + " decisions, " +
                             std::to_string(drops_.dropped_count()) + " dropped, " +
-                            std::to_string(episodes_) + " episodes reset" +
+                            std::to_string(agent_.episodes()) + " episodes reset" +
                             (reset_.resends()
                                  ? " (" + std::to_string(reset_.resends()) + " resets sent again)"
                                  : std::string()) +
@@ -145,22 +133,27 @@ class Agent {
   }
 
  private:
-  static learning::PolicyRunner load_runner(const Options& o) {
+  static double decision_period_s(const Options& o, const sim2d::TableModel& model) {
+    return o.common.decision_ticks * o.common.tick_steps * model.step_s;
+  }
+
+  // The policy file, its task (with --opponent and --lesson) and the episode settings; a
+  // policy that does not load or fit its task is a configuration error naming the file.
+  static learning::PolicyAgent make_agent(const Options& o, const sim2d::TableModel& model,
+                                          int side) {
+    std::optional<learning::PolicyRunner> runner;
     try {
-      return learning::PolicyRunner::load(o.policy, o.policy_seed);
+      runner.emplace(learning::PolicyRunner::load(o.policy, o.policy_seed));
     } catch (const std::exception& e) {
       // load_policy's and the runner's messages start with the path.
       throw ConfigFailure(std::string("cannot use the policy: ") + e.what());
     }
-  }
-
-  std::unique_ptr<learning::Task> make_task(const Options& o) const {
-    learning::Hyperparameters hp = learning::task_settings_of(runner_.policy());
+    learning::Hyperparameters hp = learning::task_settings_of(runner->policy());
     hp.opponent = o.opponent;
     hp.lesson = o.lesson;
     std::unique_ptr<learning::Task> t;
     try {
-      t = learning::make_task(hp, model_, side_);
+      t = learning::make_task(hp, model, side);
     } catch (const std::exception& e) {
       throw ConfigFailure(o.policy + ": task \"" + hp.task + "\": " + e.what());
     }
@@ -168,18 +161,19 @@ class Agent {
       throw ConfigFailure("--lesson " + std::to_string(o.lesson) + ": the task " + t->name() +
                           " has lessons 0.." + std::to_string(t->lessons() - 1));
     t->set_lesson(o.lesson);
-    return t;
-  }
-
-  void check_policy_fits_task() const {
-    if (runner_.observation_size() != task_->observation_size() ||
-        runner_.rods() != static_cast<int>(roles_.size()) ||
-        runner_.action_space() != task_->action_space())
-      throw ConfigFailure(o_.policy + ": the policy takes " +
-                          std::to_string(runner_.observation_size()) + " observations for " +
-                          std::to_string(runner_.rods()) + " rods, the task " + task_->name() +
-                          " gives " + std::to_string(task_->observation_size()) + " for " +
-                          std::to_string(roles_.size()));
+    learning::PolicyAgentConfig c;
+    c.stochastic = o.stochastic;
+    c.reset_episodes = o.reset_episodes;
+    c.episode_seed = o.episode_seed;
+    c.episode_s = o.episode_s;
+    c.extra = o.extra;
+    c.decision_period_s = decision_period_s(o, model);
+    try {
+      return learning::PolicyAgent(std::move(*runner), std::move(t), c);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      throw ConfigFailure(what.rfind("--extra", 0) == 0 ? what : o.policy + ": " + what);
+    }
   }
 
   // mutex_ held. Always answers the tick (hold when nothing else), so that a lockstep control
@@ -187,13 +181,11 @@ class Agent {
   void decide(const msg::TableState& m) {
     drops_.received();
     last_time_s_ = m.time_s();
-    std::vector<control::RodCommand> commands(roles_.size(), control::RodCommand{});
     std::string what;
     if (!service::finite_state(m, &what)) {
       drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + what +
                   " not finite; holding");
-      fresh_history_ = true;  // frames around a bad one do not make a history
-      return publish(m.tick(), commands);
+      return publish(m.tick(), agent_.hold(/*fresh_history=*/true));
     }
     const msg::BallEstimate* ball = input_.seen_ball();
     if (ball && !(std::isfinite(ball->x_m()) && std::isfinite(ball->y_m())))
@@ -202,66 +194,31 @@ class Agent {
     input_.use_ball(view, ball, side_);
     if (o_.reset_episodes && reset_.pending()) {
       // Hold until the simulator says the reset is in (TableReset sends it again meanwhile).
-      std::string what;
-      if (!reset_.arrived(m, &episode_start_s_, &what)) {
+      double t0 = 0;
+      if (!reset_.arrived(m, &t0, &what)) {
         if (!what.empty()) service::log(name_, what);
-        return publish(m.tick(), commands);
+        return publish(m.tick(), agent_.hold(false));
       }
+      agent_.reset_arrived(t0);
     }
-    if (o_.reset_episodes && episode_over(view, m)) {
-      reset_table(m.tick(), m.time_s());
-      return publish(m.tick(), commands);  // hold while the table resets
-    }
-    if (fresh_history_)
-      history_.restart(view);
-    else
-      history_.push(view);
-    fresh_history_ = false;
-    history_.write(obs_.data(), extra_.data());
-    try {
-      const learning::Action a = runner_.act(obs_, !o_.stochastic);
-      for (size_t k = 0; k < roles_.size(); ++k)
-        commands[k] = learning::rod_command_of(runner_.action_space(), a, static_cast<int>(k),
-                                               static_cast<int>(roles_.size()),
-                                               runner_.policy().discrete_power);
-      log_action(m, a);
-    } catch (const std::invalid_argument& e) {
-      drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + e.what() + "; holding");
-      fresh_history_ = true;
-      std::fill(commands.begin(), commands.end(), control::RodCommand{});
-    }
-    ++decisions_;
-    publish(m.tick(), commands);
+    const learning::PolicyAgent::Decision d =
+        agent_.decide(m.time_s(), view, service::events_of(m));
+    if (d.reset)
+      reset_.send(service::reset_message(registration(), *d.reset, m.tick()), m.time_s());
+    if (!d.refused.empty())
+      drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + d.refused + "; holding");
+    if (d.action) log_action(m, *d.action);
+    publish(m.tick(), d);
   }
 
-  void publish(uint64_t tick, const std::vector<control::RodCommand>& commands) {
+  void publish(uint64_t tick, const learning::PolicyAgent::Decision& d) {
     msg::RodCommands out;
     out.table_id(o_.common.table_id);
     out.agent_id(name_);
     out.tick(tick);
-    for (size_t k = 0; k < roles_.size(); ++k)
-      out.rods().push_back(service::encode(static_cast<int>(roles_[k]), commands[k]));
+    for (size_t k = 0; k < agent_.roles().size(); ++k)
+      out.rods().push_back(service::encode(static_cast<int>(agent_.roles()[k]), d.commands[k]));
     command_writer_.write(out);
-  }
-
-  // With --reset-episodes: the first decision, the episode's time up, or the task's own end
-  // (Task::episode_over: for the rod tasks the ball out of play, stuck, or out of the
-  // controlled rods' reach along x).
-  bool episode_over(const control::PlayerView& view, const msg::TableState& m) const {
-    if (!episode_started_) return true;
-    if (m.time_s() - episode_start_s_ >= o_.episode_s - 1e-9) return true;
-    return task_->episode_over(view, service::events_of(m));
-  }
-
-  // The task's episode start for the next seed, as a sim_control reset; decisions hold until
-  // the simulator's Reset event for it arrives (the episode's time counts from it).
-  void reset_table(uint64_t tick, double time_s) {
-    task_->reset(o_.episode_seed + episodes_);
-    if (o_.extra.empty()) extra_ = task_->extra_inputs();
-    ++episodes_;
-    episode_started_ = true;
-    fresh_history_ = true;
-    reset_.send(service::reset_message(registration(), task_->state(), tick), time_s);
   }
 
   void log_action(const msg::TableState& m, const learning::Action& a) {
@@ -270,11 +227,11 @@ class Agent {
     actions_log_ << m.tick();
     std::snprintf(buf, sizeof buf, ",%.9g", m.time_s());
     actions_log_ << buf;
-    for (float v : obs_) {
+    for (float v : agent_.observation()) {
       std::snprintf(buf, sizeof buf, ",%.9g", v);
       actions_log_ << buf;
     }
-    if (runner_.action_space() == learning::ActionSpace::Discrete)
+    if (agent_.runner().action_space() == learning::ActionSpace::Discrete)
       for (int v : a.discrete) actions_log_ << "," << v;
     else
       for (float v : a.continuous) {
@@ -294,11 +251,7 @@ class Agent {
   int side_;
   std::string name_;
   sim2d::TableModel model_;
-  learning::PolicyRunner runner_;
-  std::unique_ptr<learning::Task> task_;
-  std::vector<control::Role> roles_;
-  learning::PositionHistory history_;
-  std::vector<float> extra_, obs_;
+  learning::PolicyAgent agent_;  // mutex_
   std::ofstream actions_log_;
   service::DropCounter drops_;
   bus::Participant participant_;
@@ -308,10 +261,7 @@ class Agent {
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
   service::TableReset reset_{ack_writer_};
   std::mutex mutex_;
-  bool fresh_history_ = true;
-  bool episode_started_ = false;
-  double episode_start_s_ = 0, last_time_s_ = 0;
-  uint64_t decisions_ = 0, episodes_ = 0;
+  double last_time_s_ = 0;
   // Last: no callback runs before the rest exists or after it is gone.
   service::PlayerInput input_;
 };

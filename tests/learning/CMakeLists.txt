@@ -33,3 +33,8 @@ add_executable(test_policy_player test_policy_player.cpp)
 target_link_libraries(test_policy_player PRIVATE foos_learning GTest::gtest_main)
 target_compile_definitions(test_policy_player PRIVATE FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_policy_player)
+
+add_executable(test_policy_agent test_policy_agent.cpp)
+target_link_libraries(test_policy_agent PRIVATE foos_learning GTest::gtest_main)
+target_compile_definitions(test_policy_agent PRIVATE FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_policy_agent)
