@@ -213,14 +213,21 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   start(kDomain, "rec-every-tick");
   const fs::path rec = dir_ / "run.foosrec";
   auto recorder1 = recorder(rec, table_id_);
-  // The simulator waits for its two controls, not for observers. Started before the controls,
-  // it has time to match the recorder (DDS delivers nothing written before the match; discovery
-  // can take a few seconds, more under load) and only starts ticking once both registered.
-  auto sim = spawn("sim", {"foos-sim", "--table-id", table_id_, "--duration-s", "2", "--serve",
-                           "--wait-agents", "2"});
-  ASSERT_TRUE(wait_for_matches(*recorder1)) << recorder1->output();
+  // DDS delivers nothing written before the match, and discovery can take a few seconds
+  // (more under load) while the 2 s of play take tens of milliseconds in lockstep. So the
+  // controls first, the simulator once the recorder hears their motor commands, and the
+  // simulator waits for its two controls and for the recorder's table_state reader.
   auto home = control("home");
   auto away = control("away");
+  const auto heard_by = Clock::now() + std::chrono::seconds(10);
+  while (recorder1->output().find("foos/motor_command: 2 writer(s)") == std::string::npos &&
+         Clock::now() < heard_by)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_NE(recorder1->output().find("foos/motor_command: 2 writer(s)"), std::string::npos)
+      << recorder1->output();
+  auto sim = spawn("sim", {"foos-sim", "--table-id", table_id_, "--duration-s", "2", "--serve",
+                           "--wait-agents", "2", "--wait-readers", "1"});
+  ASSERT_TRUE(wait_for_matches(*recorder1)) << recorder1->output();
   const auto sim_status = sim->wait(std::chrono::seconds(15));
   ASSERT_TRUE(sim_status.has_value()) << "foos-sim did not finish 2 s of play in 15 s";
   ASSERT_EQ(*sim_status, 0) << sim->output();
