@@ -33,6 +33,7 @@
 #include "foos/service/table_reset.h"
 #include "foos/starkick/experiment.h"
 #include "foos/starkick/files.h"
+#include "foos/starkick/table_rig.h"
 #include "foos/starkick/trial.h"
 
 using namespace foos;
@@ -43,8 +44,6 @@ namespace {
 constexpr int kSide = 0;         // home: its side frame is the table frame
 constexpr int kRod = 3;          // home.attack
 constexpr int kFigureOnRod = 1;  // its middle figure
-constexpr int kAwayGoalie = 4;   // upright in the ball's lane
-constexpr double kRaised_rad = 1.5708;
 
 struct Options {
   service::CommonOptions common;
@@ -252,10 +251,9 @@ class StarKick {
   // tick, which the simulator applies before it steps.
   void reset_table(const msg::TableState& m) {
     const TrialSetup t = machine_.start(trial_ + 1, draw_pass_speed());
-    sim2d::TableState s = sim2d::initial_state(model_);
-    for (int r = 0; r < sim2d::kRods; ++r) sim2d::place_rod(model_, s, r, 0.0, kRaised_rad);
-    sim2d::place_rod(model_, s, kRod, t.rod_lateral_m, t.a_w_rad);
-    sim2d::place_rod(model_, s, kAwayGoalie, config_.rig.goalie_lateral_m, 0.0);
+    RigConfig rig = config_.rig;
+    rig.rod = kRod;
+    sim2d::TableState s = trial_table(model_, rig, t.rod_lateral_m, t.a_w_rad);
     sim2d::place_ball(s, t.ball_x_m, t.ball_y_m, t.speed_mps, t.vy_mps);
     reset_.send(service::reset_message(registration(), s, m.tick()), m.time_s());
   }

@@ -34,16 +34,21 @@ double TableRig::figure_nominal_y_m() const {
   return (config_.figure_on_rod - (rc.figures - 1) / 2.0) * rc.spacing_m;
 }
 
+sim2d::TableState trial_table(const sim2d::TableModel& model, const RigConfig& config,
+                              double lateral_m, double angle_rad) {
+  sim2d::TableState s = sim2d::initial_state(model);
+  for (int rod = 0; rod < sim2d::kRods; ++rod) sim2d::place_rod(model, s, rod, 0, kRaised_rad);
+  sim2d::place_rod(model, s, config.rod, lateral_m, angle_rad);
+  sim2d::place_rod(model, s, 4, config.goalie_lateral_m, 0.0);  // away.goalie upright
+  return s;
+}
+
 void TableRig::reset(double lateral_m, double angle_rad) {
-  state_ = sim2d::initial_state(model_);
-  for (int rod = 0; rod < sim2d::kRods; ++rod)
-    sim2d::place_rod(model_, state_, rod, 0, kRaised_rad);
   const RepeatabilityConfig& r = config_.repeatability;
   std::normal_distribution<double> unit(0.0, 1.0);
   const double lateral_error = r.lateral_sigma_m * unit(rng_);
   const double angle_error = r.angle_sigma_rad * unit(rng_);
-  sim2d::place_rod(model_, state_, config_.rod, lateral_m + lateral_error, angle_rad + angle_error);
-  sim2d::place_rod(model_, state_, 4, config_.goalie_lateral_m, 0.0);  // away.goalie upright
+  state_ = trial_table(model_, config_, lateral_m + lateral_error, angle_rad + angle_error);
   loop_.reset();
   loop_.rod(config_.rod).set_command(control::RodCommand{}, state_.time_s);  // hold
   sensor_.reset();

@@ -105,4 +105,11 @@ class TableRig {
 // The model a rig config and seed build (errors included); for tests and the error spread.
 sim2d::TableModel rig_model(const RigConfig& config, uint64_t seed);
 
+// A trial's table before the pass: every rod raised (every ball rolls under), the learning rod
+// at (lateral_m, angle_rad), the away goalie upright at the rig's lateral, at rest. The
+// in-process rig (with its repeatability errors added) and foos-starkick's reset on DDS both
+// start a trial from it.
+sim2d::TableState trial_table(const sim2d::TableModel& model, const RigConfig& config,
+                              double lateral_m, double angle_rad);
+
 }  // namespace foos::starkick
