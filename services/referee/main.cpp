@@ -147,6 +147,15 @@ class RefereeService {
   // mutex_ held.
   void on_state(const msg::TableState& m) {
     if (m.table_id() != o_.common.table_id || ended_) return;
+    drops_.received();
+    // A state with a non-finite number is not refereed (no goal, serve or end from it). Its
+    // decision tick is still answered, without an action, so that lockstep does not wait for
+    // this referee. The reason names no tick: one counter, one log line a second.
+    if (std::string what; !service::finite_state(m, &what)) {
+      drops_.drop("table_state with a non-finite " + what + ": not refereed");
+      if (m.tick() % static_cast<uint64_t>(o_.common.decision_ticks) == 0) ack(m.tick(), {});
+      return;
+    }
     const referee::Decision d =
         referee_.on_state(m.tick(), service::from_msg(model_, m), service::events_of(m));
     if (d.decided) {
@@ -170,7 +179,9 @@ class RefereeService {
       service::log(kName, "final score: " + referee_.score_text() + " (" +
                               sim2d::to_string(referee_.match().snapshot().end_reason) + ", " +
                               std::to_string(m.time_s()) + " s of play)");
-      service::log(kName, "published " + std::to_string(seq_) + " match states");
+      service::log(kName, "published " + std::to_string(seq_) + " match states; " +
+                              std::to_string(drops_.dropped_count()) +
+                              " table states not refereed");
       std::filesystem::remove(state_file_);  // the next match starts afresh
       ended_ = true;
       ended_cv_.notify_one();
@@ -210,6 +221,7 @@ class RefereeService {
   bus::Writer<msg::MatchState, msg::MatchStatePubSubType> match_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> ack_writer_;
+  service::DropCounter drops_{kName};
   std::mutex mutex_;
   std::condition_variable ended_cv_;
   // Last: no callback runs before the rest exists or after it is gone.

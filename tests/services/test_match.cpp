@@ -30,9 +30,11 @@ long long number_after(const std::string& text, const std::string& prefix) {
 class Match : public ::testing::Test {
  protected:
   void SetUp() override { out_ = testing::fresh_test_folder("match", 1000); }
-  std::vector<std::string> up(const std::vector<std::string>& sets) {
+  // foos up of deploy/clusters/<cluster> with the test's folder, table id and `sets`.
+  std::vector<std::string> up(const std::vector<std::string>& sets,
+                              const std::string& cluster = "match.yaml") {
     std::vector<std::string> argv = {
-        bin("foos"), "up",          std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match.yaml",
+        bin("foos"), "up",          std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/" + cluster,
         "--set",     "OUT=" + out_, "--set",
         "TABLE_ID=t"};
     for (const auto& s : sets) argv.push_back("--set"), argv.push_back(s);
@@ -148,19 +150,7 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
 // the players, who never see the true ball. The match plays to its end, the vision sees the
 // ball in most frames, and (in lockstep) nearly every decision had its tick's estimate.
 TEST_F(Match, VisionInTheLoopMatchPlaysToItsEnd) {
-  std::vector<std::string> argv = {
-      bin("foos"),
-      "up",
-      std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match-vision.yaml",
-      "--set",
-      "OUT=" + out_,
-      "--set",
-      "TABLE_ID=t",
-      "--set",
-      "FIRST_TO=0",
-      "--set",
-      "TIME_LIMIT_S=8"};
-  ChildProcess cluster(argv, out_ + "/up.log");
+  ChildProcess cluster(up({"FIRST_TO=0", "TIME_LIMIT_S=8"}, "match-vision.yaml"), out_ + "/up.log");
   ASSERT_EQ(cluster.wait(120s), 0) << cluster.output();
   const std::string log = cluster.output();
   EXPECT_NE(log.find("final score: home"), std::string::npos) << log;
@@ -193,19 +183,8 @@ TEST_F(Match, VisionInTheLoopMatchPlaysToItsEnd) {
 // over UDP (deploy/dds/localhost.xml) it must, every time. 33 s with a stock kernel's 208 kB
 // socket buffers (net.core.rmem_max), 11 s with 4 MiB.
 TEST_F(Match, KilledVisionIsRestartedAndTracksAgain) {
-  std::vector<std::string> argv = {
-      bin("foos"),
-      "up",
-      std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/match-vision.yaml",
-      "--set",
-      "OUT=" + out_,
-      "--set",
-      "TABLE_ID=t",
-      "--set",
-      "FIRST_TO=0",
-      "--set",
-      "TIME_LIMIT_S=20"};
-  ChildProcess cluster(argv, out_ + "/up.log");
+  ChildProcess cluster(up({"FIRST_TO=0", "TIME_LIMIT_S=20"}, "match-vision.yaml"),
+                       out_ + "/up.log");
   std::atomic<int> estimates{0};
   bus::Participant p("test-ball-reader");
   bus::Reader<msg::BallEstimate, msg::BallEstimatePubSubType> balls(
