@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "../support/dds_domain.h"
 #include "foos/bus/bus.h"
 #include "foos/service/convert.h"
 #include "foos/sim2d/step.h"
@@ -189,8 +190,7 @@ int main(int argc, char** argv) {
   if (!(table_s > 0)) return std::fprintf(stderr, "usage: bench_bus [table seconds > 0]\n"), 2;
   if (!std::getenv("FASTDDS_DEFAULT_PROFILES_FILE"))
     setenv("FASTDDS_DEFAULT_PROFILES_FILE", FOOS_DDS_PROFILE, 1);
-  if (!std::getenv("FOOS_DOMAIN"))
-    setenv("FOOS_DOMAIN", std::to_string(150 + getpid() % 50).c_str(), 1);
+  if (!std::getenv("FOOS_DOMAIN")) foos::testing::use_claimed_domain();
   const std::string logs = "/tmp";
   bus::Shutdown::install();
 

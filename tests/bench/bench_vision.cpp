@@ -187,8 +187,7 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);
   if (!std::getenv("FASTDDS_DEFAULT_PROFILES_FILE"))
     setenv("FASTDDS_DEFAULT_PROFILES_FILE", FOOS_DDS_PROFILE, 1);
-  if (!std::getenv("FOOS_DOMAIN"))
-    setenv("FOOS_DOMAIN", std::to_string(200 + getpid() % 30).c_str(), 1);
+  if (!std::getenv("FOOS_DOMAIN")) foos::testing::use_claimed_domain();
   bus::Shutdown::install();
   const sim2d::TableModel model = sim2d::build_model(sim2d::TableConfig::defaults());
   const int shots = seconds < 0.5 ? 2 : 10;

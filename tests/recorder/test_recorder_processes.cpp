@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "../support/dds_domain.h"
 #include "foos/recording/legacy.h"
 #include "foos/recording/recording.h"
 #include "samples.h"
@@ -36,10 +37,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 const std::string kBin = FOOS_BIN_DIR;
-// Above the domains tests/services draws at random (10-209) and bench_bus's (150-199), and
-// within what Fast DDS's default port mapping allows (232).
-constexpr int kDomain = 221;
-
 // A child process with its output in a file; killed in the destructor if still running, so a
 // failed assertion does not leave processes behind.
 class Child {
@@ -136,14 +133,14 @@ double unix_now() {
 // other, and in its own directory.
 class RecorderProcesses : public ::testing::Test {
  protected:
-  void start(int domain, const std::string& table_id) {
+  void start(const std::string& table_id) {
     table_id_ = table_id;
     dir_ = fs::temp_directory_path() /
            ("foos_test_recorder_" + table_id + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     ::setenv("FASTDDS_DEFAULT_PROFILES_FILE", FOOS_DDS_PROFILE, 1);
-    ::setenv("FOOS_DOMAIN", std::to_string(domain).c_str(), 1);
+    foos::testing::use_claimed_domain();
   }
   // A failed test's directory stays, with every process's log, for a look.
   void TearDown() override {
@@ -210,7 +207,7 @@ int states_in_log(const std::string& log) {
 // recording renders to a video of 50 frames per simulated second and replays into a second
 // recorder.
 TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
-  start(kDomain, "rec-every-tick");
+  start("rec-every-tick");
   const fs::path rec = dir_ / "run.foosrec";
   auto recorder1 = recorder(rec, table_id_);
   // DDS delivers nothing written before the match, and discovery can take a few seconds
@@ -353,7 +350,7 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
 // A FOOSREC1 (protobuf) recording: render and replay refuse it naming its format and the
 // converter; foos recording convert makes a FOOSREC2 file of it that replay reads.
 TEST_F(RecorderProcesses, OldRecordingIsRefusedAndConverted) {
-  start(kDomain + 2, "rec-old-format");
+  start("rec-old-format");
   const fs::path old_rec = dir_ / "old.rec", new_rec = dir_ / "new.rec";
   {
     recording::pb::Header h;
@@ -395,7 +392,7 @@ TEST_F(RecorderProcesses, OldRecordingIsRefusedAndConverted) {
 // SIGKILL mid-run (real-time clock, so samples keep coming): the file still reads, and its
 // last sample was received within 1 s of the kill (the flush interval is 0.25 s).
 TEST_F(RecorderProcesses, KilledRecorderLeavesAReadableFile) {
-  start(kDomain + 1, "rec-kill-9");
+  start("rec-kill-9");
   const fs::path rec = dir_ / "killed.foosrec";
   auto rec_process = recorder(rec, table_id_);
   // No controls: the real-time clock ticks on without them, rods holding.

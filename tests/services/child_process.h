@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include "../support/dds_domain.h"
+
 extern char** environ;
 
 namespace foos::testing {
@@ -26,18 +28,18 @@ inline std::string bin(const std::string& name) {
   return std::string(FOOS_BIN_DIR) + "/" + name;
 }
 
-// Each test binary picks a domain from its own pid, so ctest -j runs never share one.
-inline void use_private_domain(int offset = 0) {
-  const int domain = 10 + (getpid() * 7 + offset) % 200;
-  setenv("FOOS_DOMAIN", std::to_string(domain).c_str(), 1);
+// A DDS domain no other running test holds (claimed, tests/support/dds_domain.h), and the
+// project's profile.
+inline void use_private_domain() {
+  use_claimed_domain();
   setenv("FASTDDS_DEFAULT_PROFILES_FILE", FOOS_DDS_PROFILE, 1);
 }
 
-// A fresh, empty folder named after the running test, on its own DDS domain (offset + the
-// test's line): the set-up of every process test.
-inline std::string fresh_test_folder(const std::string& prefix, int domain_offset) {
+// A fresh, empty folder named after the running test, on its own DDS domain: the set-up of
+// every process test.
+inline std::string fresh_test_folder(const std::string& prefix) {
   const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
-  use_private_domain(domain_offset + t->line());
+  use_private_domain();
   const std::string dir =
       ::testing::TempDir() + prefix + "-" + std::to_string(getpid()) + "-" + t->name();
   std::filesystem::remove_all(dir);

@@ -75,7 +75,7 @@ int run(const std::string& args, std::string* output) {
 class Agent : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = testing::fresh_test_folder("agent", 1500);
+    dir_ = testing::fresh_test_folder("agent");
     policy_ = dir_ + "/tick_tack.pb";
     learning::save_policy(policy_, random_policy(7));
   }

@@ -1,12 +1,13 @@
 // Every DDS profile shipped in deploy/dds/ is valid Fast DDS XML, and a participant takes its
 // settings from the profile file it is given.
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <filesystem>
 
+#include "dds_domain.h"
 #include "foos/bus/bus.h"
 #include "temp_file.h"
 
@@ -32,13 +33,14 @@ std::string write_profile(const std::string& name, const std::string& participan
       name + ".xml",
       "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
       "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\"><profiles>"
-      "<participant profile_name=\"" + name + "\" is_default_profile=\"true\"><rtps>" +
-          participant_xml + "</rtps></participant></profiles></dds>\n");
+      "<participant profile_name=\"" +
+          name + "\" is_default_profile=\"true\"><rtps>" + participant_xml +
+          "</rtps></participant></profiles></dds>\n");
 }
 
 // Participants of these tests on a domain of their own, away from any cluster on this host.
 struct PrivateDomain {
-  PrivateDomain() { ::setenv("FOOS_DOMAIN", std::to_string(10 + getpid() % 200).c_str(), 1); }
+  PrivateDomain() { foos::testing::use_claimed_domain(); }
 } private_domain;
 
 const eprosima::fastrtps::rtps::DiscoverySettings& discovery(foos::bus::Participant& p) {
@@ -49,8 +51,9 @@ const eprosima::fastrtps::rtps::DiscoverySettings& discovery(foos::bus::Particip
 // FASTRTPS_DEFAULT_PROFILES_FILE, and the shipped profiles were once silently ignored.
 TEST(DdsProfiles, ParticipantTakesTheDefaultProfileOfTheFileTheEnvironmentNames) {
   const std::string path = write_profile(
-      "lease_7", "<builtin><discovery_config><leaseDuration><sec>7</sec></leaseDuration>"
-                 "<leaseAnnouncement><sec>2</sec></leaseAnnouncement></discovery_config></builtin>");
+      "lease_7",
+      "<builtin><discovery_config><leaseDuration><sec>7</sec></leaseDuration>"
+      "<leaseAnnouncement><sec>2</sec></leaseAnnouncement></discovery_config></builtin>");
   ::setenv("FASTDDS_DEFAULT_PROFILES_FILE", path.c_str(), 1);
   foos::bus::Participant p("profile-test");
   ::unsetenv("FASTDDS_DEFAULT_PROFILES_FILE");

@@ -143,7 +143,7 @@ TEST(Teleop, GamepadAxesDriveUntilTheyChange) {
 }
 
 TEST(Teleop, WithoutADisplayItSaysSoAndEnds) {
-  const std::string dir = testing::fresh_test_folder("foos-teleop", 400);
+  const std::string dir = testing::fresh_test_folder("foos-teleop");
   unsetenv("DISPLAY");
   unsetenv("WAYLAND_DISPLAY");
   EXPECT_EQ(cli::no_display_reason(), "no display: set DISPLAY or use foos demo record");
@@ -162,7 +162,7 @@ TEST(Teleop, WithoutADisplayItSaysSoAndEnds) {
 // `foos demo record` records its rod_feedback. The 8 s window leaves room for a slow start of
 // the simulator on a loaded machine (3 s was too short in CI: nothing arrived in time).
 TEST(DemoRecord, RecordsTheRodFromRodFeedbackWhileACommandMovesIt) {
-  const std::string dir = testing::fresh_test_folder("foos-demo", 500);
+  const std::string dir = testing::fresh_test_folder("foos-demo");
   auto log = [&](const std::string& n) { return dir + "/" + n + ".log"; };
   ChildProcess sim({bin("foos-sim"), "--table-id", "td", "--clock", "realtime"}, log("sim"));
   ChildProcess control({bin("foos-control"), "--table-id", "td", "--side", "home"}, log("control"));
@@ -236,7 +236,7 @@ TEST(DemoRecord, RecordsTheRodFromRodFeedbackWhileACommandMovesIt) {
 }
 
 TEST(DemoRecord, NothingArrivesNothingIsWritten) {
-  const std::string dir = testing::fresh_test_folder("foos-demo", 600);
+  const std::string dir = testing::fresh_test_folder("foos-demo");
   const std::string out = dir + "/none.pb";
   ChildProcess record(
       {bin("foos"), "demo", "record", out, "--table-id", "nobody", "--seconds", "0.5"},

@@ -66,7 +66,7 @@ TEST(GettidCache, OtherCallsPassThroughWithTheirResultAndErrno) {
 // Fast DDS's reliable reader asks for the thread id as it takes a sample (Debian's build
 // checks its locks): the cache must be the one answering, or the interposition failed.
 TEST(GettidCache, FastDdsCallsReachIt) {
-  testing::use_private_domain(__LINE__);
+  testing::use_private_domain();
   Participant p("gettid-cache-test");
   Writer<msg::SimControl, msg::SimControlPubSubType> out(p, "foos/bench/ping");
   std::atomic<int> got{0};

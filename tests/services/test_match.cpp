@@ -29,7 +29,7 @@ long long number_after(const std::string& text, const std::string& prefix) {
 
 class Match : public ::testing::Test {
  protected:
-  void SetUp() override { out_ = testing::fresh_test_folder("match", 1000); }
+  void SetUp() override { out_ = testing::fresh_test_folder("match"); }
   // foos up of deploy/clusters/<cluster> with the test's folder, table id and `sets`.
   std::vector<std::string> up(const std::vector<std::string>& sets,
                               const std::string& cluster = "match.yaml") {

@@ -90,9 +90,8 @@ msg::RodCommands rod_command(const std::string& table, int role, int mode, doubl
 class Services : public ::testing::Test {
  protected:
   void SetUp() override {
-    testing::use_private_domain(::testing::UnitTest::GetInstance()->random_seed() + line_);
+    testing::use_private_domain();
   }
-  int line_ = __LINE__;
   std::string log(const std::string& name) { return ::testing::TempDir() + name + ".log"; }
 };
 

@@ -39,7 +39,7 @@ std::string table_file() {
 
 class StarKickService : public ::testing::Test {
  protected:
-  void SetUp() override { dir_ = testing::fresh_test_folder("foos-starkick", 300); }
+  void SetUp() override { dir_ = testing::fresh_test_folder("foos-starkick"); }
   std::string log(const std::string& name) const { return dir_ + "/" + name + ".log"; }
 
   // One session of `trials` trials against a fresh simulator and control; returns the

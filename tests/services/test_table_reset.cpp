@@ -34,7 +34,7 @@ msg::TableState state_at(uint64_t tick, std::vector<double> reset_events = {}) {
 
 class TableResetTest : public ::testing::Test {
  protected:
-  void SetUp() override { testing::use_private_domain(3000 + __LINE__); }
+  void SetUp() override { testing::use_private_domain(); }
 };
 
 TEST_F(TableResetTest, HoldsUntilTheLatestResetsEventAndSendsItAgainMeanwhile) {

@@ -71,7 +71,7 @@ std::string read_all(const std::string& path) {
 
 class VisionService : public ::testing::Test {
  protected:
-  void SetUp() override { dir_ = testing::fresh_test_folder("vision", 3000); }
+  void SetUp() override { dir_ = testing::fresh_test_folder("vision"); }
   std::string dir_;
 };
 
