@@ -38,6 +38,7 @@ add_library(foos_starkick STATIC
   src/starkick/slide_kick.cpp
   src/starkick/experiment.cpp
   src/starkick/files.cpp
+  src/starkick/session.cpp
   ${FOOS_STARKICK_PROTO_SRCS}
 )
 target_include_directories(foos_starkick PUBLIC include ${CMAKE_CURRENT_BINARY_DIR})

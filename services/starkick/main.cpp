@@ -23,7 +23,6 @@
 #include <fstream>
 #include <mutex>
 #include <optional>
-#include <random>
 
 #include "foos/bus/bus.h"
 #include "foos/config/yaml_config.h"
@@ -31,19 +30,16 @@
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
 #include "foos/service/table_reset.h"
-#include "foos/starkick/experiment.h"
 #include "foos/starkick/files.h"
-#include "foos/starkick/table_rig.h"
-#include "foos/starkick/trial.h"
+#include "foos/starkick/session.h"
 
 using namespace foos;
 using namespace foos::starkick;
 
 namespace {
 
-constexpr int kSide = 0;         // home: its side frame is the table frame
-constexpr int kRod = 3;          // home.attack
-constexpr int kFigureOnRod = 1;  // its middle figure
+constexpr int kSide = 0;  // home: its side frame is the table frame
+constexpr int kRod = 3;   // home.attack (RigConfig's rod, the session's)
 
 struct Options {
   service::CommonOptions common;
@@ -65,23 +61,16 @@ class StarKick {
   explicit StarKick(const Options& o)
       : o_(o),
         name_("foos-starkick"),
-        model_(service::load_model(o.common)),
         demo_(load_demo(o.demo_file)),
         resume_(load_state(o.state_file)),
-        lock_(make_lock(o, model_, resume_)),
-        slide_(resume_ ? SlideKickLearner(config_.slide_kick, demo_, resume_->slide_kick)
-                       : SlideKickLearner(config_.slide_kick, demo_)),
-        trial_(resume_ ? resume_->lock.trials : 0),
-        first_trial_(trial_),
-        rng_(o.pass_seed * 7919 + 17 + static_cast<uint64_t>(trial_)),
+        session_(experiment(o), service::load_model(o.common), demo_,
+                 {o.trials, o.common.seed, o.pass_seed, o.state_file}, resume_),
         drops_(name_),
         participant_(name_, o.common.dds_profile),
         command_writer_(participant_, bus::rod_command_topic(kSide)),
         control_writer_(participant_, bus::kSimControlTopic),
         ack_writer_(participant_, bus::kLockstepAckTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
-        machine_(config_, kRod, kFigureOnRod, model_.rods[kRod].first_figure + kFigureOnRod,
-                 model_.rods[kRod].x_m, figure_nominal_y(model_), lock_, slide_),
         state_reader_(participant_, bus::kTableStateTopic,
                       [this](msg::TableState&& m) { on_state(m); }) {
     if (resume_ && resume_->demonstration_description != demo_.description)
@@ -94,9 +83,7 @@ class StarKick {
           !std::filesystem::exists(o.csv_file) || std::filesystem::file_size(o.csv_file) == 0;
       csv_.open(o.csv_file, std::ios::app);
       if (!csv_) throw std::runtime_error(o.csv_file + ": cannot write");
-      if (fresh)
-        csv_ << "trial,tick,time_s,pass_speed_mps,a_w_rad,x_w_m,lock_outcome,a_l_rad,x_l_m,"
-                "truly_pinned,slide_kick,d_lateral_m,d_angle_rad,kicked,goal,reward\n";
+      if (fresh) csv_ << session_csv_header() << '\n';
     }
     if (o.ball == "vision")
       ball_reader_.emplace(participant_, bus::kBallTopic,
@@ -105,12 +92,12 @@ class StarKick {
 
   int run() {
     service::log(name_, std::string(resume_ ? "continuing " + o_.state_file + " at trial " +
-                                                  std::to_string(trial_ + 1)
+                                                  std::to_string(session_.trial() + 1)
                                             : "fresh start") +
-                            ": a_w " + std::to_string(lock_.a_w()) + " rad, x_w " +
-                            std::to_string(lock_.x_w() * 1000) + " mm, ball from " +
+                            ": " + parameters() + ", ball from " +
                             (o_.ball == "vision" ? "foos/ball" : "table_state") + ", " +
-                            (o_.trials ? std::to_string(o_.trials) + " trials" : "until stopped"));
+                            (o_.trials ? std::to_string(o_.trials) + " trials" : "until stopped") +
+                            (o_.learn ? "" : ", not learning"));
     auto last_diag = std::chrono::steady_clock::now();
     service::Announcer announcer;
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
@@ -130,14 +117,20 @@ class StarKick {
     stopped_ = true;
     diagnostics_writer_.write(
         service::diagnostics(o_.common.table_id, name_, last_time_s_, drops_, 0));
-    service::log(name_, "stopped after " + std::to_string(trial_ - first_trial_) + " trials (" +
-                            std::to_string(locks_) + " locked, " + std::to_string(goals_) +
-                            " goals), " + std::to_string(drops_.dropped_count()) + " dropped" +
+    service::log(name_, "stopped after " + std::to_string(session_.played()) + " trials (" +
+                            std::to_string(session_.locks()) + " locked, " +
+                            std::to_string(session_.goals()) + " goals), " +
+                            std::to_string(drops_.dropped_count()) + " dropped" +
                             (o_.state_file.empty() ? "" : "; learned state in " + o_.state_file));
     return 0;
   }
 
  private:
+  static ExperimentConfig experiment(const Options& o) {
+    ExperimentConfig c;
+    c.learn = o.learn;
+    return c;
+  }
   static Demonstration load_demo(const std::string& path) {
     try {
       return load_demonstration(path);
@@ -153,30 +146,14 @@ class StarKick {
       throw ConfigFailure(std::string("cannot continue from the learned state: ") + e.what());
     }
   }
-  static LockLearner make_lock(const Options& o, const sim2d::TableModel& m,
-                               const std::optional<LearnedState>& resume) {
-    const LockLearnerConfig c;
-    const uint64_t seed = o.common.seed + 1 + (resume ? resume->lock.trials : 0);
-    if (resume) return LockLearner(c, resume->lock, seed);
-    const auto [a0, x0] = initial_lock_guess(m);
-    return LockLearner(c, a0, x0, seed);
+  std::string parameters() const {
+    return "a_w " + std::to_string(session_.lock().a_w()) + " rad, x_w " +
+           std::to_string(session_.lock().x_w() * 1000) + " mm";
   }
 
   msg::SimControl registration() const {
     return service::registration(o_.common.table_id, name_, lockstep::Role::Player, kSide,
                                  o_.common.decision_ticks);
-  }
-
-  static double figure_nominal_y(const sim2d::TableModel& m) {
-    const sim2d::RodConfig& rc = m.config.rods[kRod];
-    return (kFigureOnRod - (rc.figures - 1) / 2.0) * rc.spacing_m;
-  }
-  double draw_pass_speed() {
-    const PassConfig& p = config_.rig.pass;
-    std::normal_distribution<double> n(p.speed_mean_mps, p.speed_sigma_mps);
-    for (int i = 0; i < 1000; ++i)
-      if (const double v = n(rng_); v >= p.speed_min_mps && v <= p.speed_max_mps) return v;
-    return p.speed_mean_mps;
   }
 
   void on_ball(const msg::BallEstimate& b) {
@@ -212,87 +189,53 @@ class StarKick {
     if (m.table_id() != o_.common.table_id) return;  // another table's
     if (m.tick() % o_.common.decision_ticks != 0) return;
     std::lock_guard lock(mutex_);
-    if (stopped_ || done_) return;
+    if (stopped_ || session_.done()) return;
     drops_.received();
     last_time_s_ = m.time_s();
-    std::optional<control::RodCommand> command;
     std::string what;
     if (!service::finite_state(m, &what)) {
-      drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + what +
-                  " not finite; holding");
+      drops_.drop("table_state not finite (" + what + "); holding");
       return publish(m.tick(), control::RodCommand{});
     }
-    if (machine_.phase() == TrialMachine::Phase::Resetting) {
+    if (session_.resetting()) {
       // Hold until the simulator says the reset is in (TableReset sends it again meanwhile).
-      std::string what;
       double t0 = 0;
       if (!reset_.arrived(m, &t0, &what)) {
         if (!what.empty()) service::log(name_, what);
         return publish(m.tick(), control::RodCommand{});
       }
-      machine_.table_ready(t0);
+      session_.table_ready(t0);
       events_.clear();
     }
     for (const sim2d::Event& e : service::events_of(m)) events_.push_back(e);
-    if (machine_.phase() == TrialMachine::Phase::Idle || machine_.done()) {
-      reset_table(m);
-      return publish(m.tick(), control::RodCommand{});  // hold: nothing of the last trial runs on
+    if (session_.wants_reset()) {
+      // The next trial's table, as a sim_control reset with an ack of this tick, which the
+      // simulator applies before it steps; hold meanwhile, nothing of the last trial runs on.
+      reset_.send(service::reset_message(registration(), session_.next_trial(), m.tick()),
+                  m.time_s());
+      return publish(m.tick(), control::RodCommand{});
     }
     const auto& rod = m.rods()[kRod];
-    command = machine_.step({m.time_s(), ball_estimate(m), rod.lateral().position(),
-                             rod.rotary().position(), &events_, m.ball().in_play(),
-                             m.ball().pinned_by()});
+    const Session::Step step = session_.step({m.time_s(), ball_estimate(m),
+                                              rod.lateral().position(), rod.rotary().position(),
+                                              &events_, m.ball().in_play(), m.ball().pinned_by()});
     events_.clear();
-    if (machine_.done()) end_trial(m);
-    publish(m.tick(), command);
+    if (step.finished) end_trial(*step.finished, m, step.save_error);
+    publish(m.tick(), step.command);
   }
 
-  // The next trial's set-up (TrialMachine::start), as a sim_control reset with an ack of this
-  // tick, which the simulator applies before it steps.
-  void reset_table(const msg::TableState& m) {
-    const TrialSetup t = machine_.start(trial_ + 1, draw_pass_speed());
-    RigConfig rig = config_.rig;
-    rig.rod = kRod;
-    sim2d::TableState s = trial_table(model_, rig, t.rod_lateral_m, t.a_w_rad);
-    sim2d::place_ball(s, t.ball_x_m, t.ball_y_m, t.speed_mps, t.vy_mps);
-    reset_.send(service::reset_message(registration(), s, m.tick()), m.time_s());
-  }
-
-  void end_trial(const msg::TableState& m) {
-    const TrialRecord& r = machine_.record();
-    ++trial_;
-    locks_ += r.lock.outcome == LockOutcome::Locked;
-    goals_ += r.goal;
-    log_trial(m);
-    if (!o_.state_file.empty()) {
-      try {
-        save_learned_state(o_.state_file, {lock_.state(), slide_.state(), demo_.description});
-      } catch (const std::exception& e) {
-        service::log(name_, std::string("cannot save the learned state: ") + e.what());
-      }
-    }
-    if (o_.trials > 0 && trial_ - first_trial_ >= o_.trials) {
-      done_ = true;
-      service::log(name_, "done: " + std::to_string(o_.trials) + " trials");
-      bus::Shutdown::request();
-    }
-  }
-
-  void log_trial(const msg::TableState& m) {
-    const TrialRecord& r = machine_.record();
-    char line[512];
-    std::snprintf(line, sizeof line,
-                  "%d,%llu,%.4f,%.4f,%.6f,%.6f,%s,%.6f,%.6f,%d,%d,%.6f,%.4f,%d,%d,%.1f", r.trial,
-                  static_cast<unsigned long long>(m.tick()), m.time_s(), r.pass_speed_mps,
-                  r.a_w_rad, r.x_w_m, to_string(r.lock.outcome), r.lock.a_l_rad, r.lock.x_l_m,
-                  r.truly_pinned, r.slide_kick, r.d_lateral, r.d_angle, r.kicked, r.goal, r.reward);
-    if (csv_.is_open()) csv_ << line << '\n' << std::flush;
+  void end_trial(const TrialRecord& r, const msg::TableState& m, const std::string& save_error) {
+    if (csv_.is_open()) csv_ << session_csv_row(r, m.tick(), m.time_s()) << '\n' << std::flush;
     service::log(name_, "trial " + std::to_string(r.trial) + ": pass " +
                             std::to_string(r.pass_speed_mps) + " m/s, " +
                             to_string(r.lock.outcome) +
-                            (r.slide_kick ? (r.goal ? ", goal" : ", no goal") : "") +
-                            "; next a_w " + std::to_string(lock_.a_w()) + " rad, x_w " +
-                            std::to_string(lock_.x_w() * 1000) + " mm");
+                            (r.slide_kick ? (r.goal ? ", goal" : ", no goal") : "") + "; next " +
+                            parameters());
+    if (!save_error.empty()) service::log(name_, "cannot save the learned state: " + save_error);
+    if (session_.done()) {
+      service::log(name_, "done: " + std::to_string(o_.trials) + " trials");
+      bus::Shutdown::request();
+    }
   }
 
   // Always answers the tick, so a lockstep control is never left waiting: the rod's new
@@ -308,14 +251,9 @@ class StarKick {
 
   Options o_;
   std::string name_;
-  ExperimentConfig config_;
-  sim2d::TableModel model_;
   Demonstration demo_;
   std::optional<LearnedState> resume_;
-  LockLearner lock_;
-  SlideKickLearner slide_;
-  int trial_ = 0, first_trial_ = 0, locks_ = 0, goals_ = 0;
-  std::mt19937_64 rng_;
+  Session session_;  // mutex_
   std::ofstream csv_;
   service::DropCounter drops_;
   bus::Participant participant_;
@@ -324,11 +262,10 @@ class StarKick {
   service::SimControlWriter ack_writer_;  // the resets' acks
   bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> diagnostics_writer_;
   service::TableReset reset_{ack_writer_};
-  TrialMachine machine_;  // mutex_; holds lock_ and slide_
   std::mutex mutex_;
   std::vector<sim2d::Event> events_;  // since the last step
   double last_time_s_ = 0;
-  bool stopped_ = false, done_ = false;
+  bool stopped_ = false;
   std::optional<msg::BallEstimate> ball_;
   // Last: no callback runs before the rest exists or after it is gone.
   bus::Reader<msg::TableState, msg::TableStatePubSubType> state_reader_;

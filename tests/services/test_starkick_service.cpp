@@ -157,7 +157,7 @@ TEST_F(StarKickService, TableStateWithNanIsDroppedCountedAndAnswered) {
   learner.kill(SIGINT);
   EXPECT_EQ(learner.wait(), 0) << learner.output();
   const std::string out = learner.output();
-  EXPECT_NE(out.find("ball not finite"), std::string::npos) << out;
+  EXPECT_NE(out.find("table_state not finite (ball)"), std::string::npos) << out;
   EXPECT_NE(out.find("stopped after 0 trials"), std::string::npos) << out;
   EXPECT_EQ(out.find(" 0 dropped"), std::string::npos) << out;
 }

@@ -4,6 +4,7 @@ add_executable(test_starkick
   test_files.cpp
   test_experiment.cpp
   test_trial.cpp
+  test_session.cpp
 )
 target_link_libraries(test_starkick PRIVATE foos_starkick GTest::gtest_main)
 gtest_discover_tests(test_starkick DISCOVERY_TIMEOUT 30)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "foos/starkick/session.h"
+
 namespace foos::starkick {
 
 namespace {
@@ -61,13 +63,7 @@ void TableRig::pass(double speed_mps, double vy_mps) {
 }
 
 double TableRig::draw_pass_speed(std::mt19937_64& rng) const {
-  const PassConfig& p = config_.pass;
-  std::normal_distribution<double> n(p.speed_mean_mps, p.speed_sigma_mps);
-  for (int i = 0; i < 1000; ++i) {
-    const double v = n(rng);
-    if (v >= p.speed_min_mps && v <= p.speed_max_mps) return v;
-  }
-  return p.speed_mean_mps;
+  return starkick::draw_pass_speed(config_.pass, rng);
 }
 
 control::CommandResult TableRig::command(const control::RodCommand& c) {
