@@ -182,11 +182,6 @@ class Agent {
     drops_.received();
     last_time_s_ = m.time_s();
     std::string what;
-    if (!service::finite_state(m, &what)) {
-      drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + what +
-                  " not finite; holding");
-      return publish(m.tick(), agent_.hold(/*fresh_history=*/true));
-    }
     const msg::BallEstimate* ball = input_.seen_ball();
     if (ball && !(std::isfinite(ball->x_m()) && std::isfinite(ball->y_m())))
       ball = nullptr;  // an estimate without a place is no ball
@@ -206,7 +201,8 @@ class Agent {
     if (d.reset)
       reset_.send(service::reset_message(registration(), *d.reset, m.tick()), m.time_s());
     if (!d.refused.empty())
-      drops_.drop("table_state tick " + std::to_string(m.tick()) + ": " + d.refused + "; holding");
+      drops_.drop("refused by the policy",
+                  "tick " + std::to_string(m.tick()) + ": " + d.refused + "; holding");
     if (d.action) log_action(m, *d.action);
     publish(m.tick(), d);
   }

@@ -7,6 +7,6 @@ target_include_directories(foos_lockstep PUBLIC include)
 target_link_libraries(foos_lockstep PUBLIC foos_control)
 
 add_library(foos_service STATIC src/service.cpp src/convert.cpp src/player_input.cpp
-            src/table_reset.cpp)
+            src/table_reset.cpp src/validate.cpp)
 target_include_directories(foos_service PUBLIC include)
 target_link_libraries(foos_service PUBLIC foos_bus foos_sim2d foos_control foos_players foos_lockstep CLI11::CLI11)

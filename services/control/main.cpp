@@ -12,6 +12,7 @@
 #include "foos/lockstep/side_control.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
+#include "foos/service/validate.h"
 
 using namespace foos;
 using Clock = std::chrono::steady_clock;
@@ -41,28 +42,35 @@ class ControlService {
         drops_(name_) {
     // Everything happens on the readers' threads, under mutex_: a tick is answered the moment
     // its last input (feedback, players' commands) arrives, without a hand-off to a loop.
-    feedback_reader_.emplace(participant_, bus::kRodFeedbackTopic, [this](msg::RodFeedback&& m) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (m.table_id() != o_.common.table_id)
-        return drops_.drop("rod_feedback for table '" + m.table_id() + "', not served here");
-      control_.on_feedback(m.tick(), service::feedback_of(m), Clock::now());
-      answer();
-    });
-    command_reader_.emplace(participant_, bus::rod_command_topic(side_),
-                            [this](msg::RodCommands&& m) {
-                              std::lock_guard<std::mutex> lock(mutex_);
-                              on_commands(m);
-                              answer();
-                            });
-    roster_reader_.emplace(participant_, bus::kSimControlTopic, [this](msg::SimControl&& m) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      const auto kind = lockstep::kind_of(m.kind());
-      if (!kind || m.table_id() != o_.common.table_id ||
-          lockstep::role_of(m.role()) != lockstep::Role::Player || m.side() != side_)
-        return;
-      control_.on_player(m.agent_id(), *kind, m.period_ticks());
-      answer();
-    });
+    // Each reader takes only its table's valid samples (service::validate, in the bus guard).
+    const std::string& table = o_.common.table_id;
+    feedback_reader_.emplace(
+        participant_, bus::kRodFeedbackTopic,
+        [this](msg::RodFeedback&& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          control_.on_feedback(m.tick(), service::feedback_of(m), Clock::now());
+          answer();
+        },
+        false, service::checked<msg::RodFeedback>(table));
+    command_reader_.emplace(
+        participant_, bus::rod_command_topic(side_),
+        [this](msg::RodCommands&& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          on_commands(m);
+          answer();
+        },
+        false, service::checked<msg::RodCommands>(table));
+    roster_reader_.emplace(
+        participant_, bus::kSimControlTopic,
+        [this](msg::SimControl&& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          const auto kind = lockstep::kind_of(m.kind());
+          if (!kind || lockstep::role_of(m.role()) != lockstep::Role::Player || m.side() != side_)
+            return;
+          control_.on_player(m.agent_id(), *kind, m.period_ticks());
+          answer();
+        },
+        false, service::checked<msg::SimControl>(table));
   }
 
   int run() {
@@ -124,13 +132,11 @@ class ControlService {
 
   void on_commands(const msg::RodCommands& m) {
     drops_.received();
-    if (m.table_id() != o_.common.table_id)
-      return drops_.drop("rod_command for table '" + m.table_id() + "', not served here");
     std::vector<lockstep::SideControl::RoleCommand> commands;
     for (const msg::RodCommand& rc : m.rods()) {
       service::DecodedRodCommand d = service::decode(rc);
       if (!d.error.empty()) {
-        drops_.drop("rod_command from " + m.agent_id() + ": " + d.error);
+        drops_.drop(service::kBadCommand, "rod_command from " + m.agent_id() + ": " + d.error);
         continue;
       }
       commands.push_back({static_cast<control::Role>(d.role), std::move(d.command)});
@@ -142,7 +148,7 @@ class ControlService {
   void answer() {
     const std::optional<lockstep::SideControl::Answer> a = control_.try_answer();
     if (!a) return;
-    for (const std::string& reason : a->refusals) drops_.drop(reason);
+    for (const std::string& reason : a->refusals) drops_.drop("refused by the control", reason);
     last_time_s_ = a->time_s;
     if (stopped_) return;
     motor_writer_.write(service::motor_msg(o_.common.table_id, side_, a->tick, a->motors));

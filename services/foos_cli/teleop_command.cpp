@@ -18,6 +18,7 @@
 #include "demo_command.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
+#include "foos/service/validate.h"
 #include "foos/sim2d/render.h"
 
 namespace foos::cli {
@@ -166,11 +167,12 @@ int run(const Options& o) {
   std::mutex mutex;
   std::optional<msg::TableState> latest;
   bus::Reader<msg::TableState, msg::TableStatePubSubType> states(
-      participant, bus::kTableStateTopic, [&](msg::TableState&& m) {
-        if (m.table_id() != o.common.table_id) return;
+      participant, bus::kTableStateTopic,
+      [&](msg::TableState&& m) {
         std::lock_guard lock(mutex);
         latest = std::move(m);
-      });
+      },
+      false, service::checked<msg::TableState>(o.common.table_id));
   std::optional<DemoRecorder> recorder;
   if (!o.record.empty()) recorder.emplace(participant, o.common.table_id, rod);
 

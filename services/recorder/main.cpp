@@ -27,6 +27,7 @@
 #include "foos/bus/bus.h"
 #include "foos/recording/recording.h"
 #include "foos/service/service.h"
+#include "foos/service/validate.h"
 
 using namespace foos;
 using Clock = std::chrono::steady_clock;
@@ -40,6 +41,7 @@ struct Options {
   service::CommonOptions common;
   std::string out;
   double flush_interval_s = 0.25;
+  int chunk_kib = 256;
   std::string compression = "zlib";
 };
 
@@ -151,6 +153,7 @@ class Recorder {
     recording::WriterOptions w;
     w.flush_interval = std::chrono::milliseconds(std::lround(o.flush_interval_s * 1000));
     w.chunk_span_s = o.flush_interval_s;
+    w.chunk_bytes = static_cast<size_t>(o.chunk_kib) << 10;
     w.compression =
         o.compression == "none" ? recording::Compression::kNone : recording::Compression::kZlib;
     return w;
@@ -161,7 +164,7 @@ class Recorder {
     static_assert(std::is_same_v<typename PubSubType::type, T>);
     auto reader = std::make_shared<bus::Reader<T, PubSubType>>(
         participant_, topics_[index], [this, index](T&& m) { on_sample(index, std::move(m)); },
-        /*keep_all=*/true);
+        /*keep_all=*/true, service::checked<T>(o_.common.table_id));
     readers_.push_back({reader, [r = reader.get()] { return r->matched(); }});
   }
 
@@ -180,11 +183,6 @@ class Recorder {
   void on_sample(size_t index, T&& m) {
     const auto now = Clock::now();
     const auto now_unix = std::chrono::system_clock::now();
-    if (m.table_id() != o_.common.table_id) {
-      ++not_served_[index];
-      drops_.drop(topics_[index] + " for table '" + m.table_id() + "', not served here");
-      return;
-    }
     Received r{std::chrono::duration<double>(now_unix.time_since_epoch()).count(),
                std::chrono::duration<double>(now - start_).count(),
                index,
@@ -218,10 +216,18 @@ class Recorder {
                             std::to_string(writer_.bytes()) + " bytes, " +
                             std::to_string(writer_.chunks()) + " chunks) in " +
                             std::to_string(wall_s) + " s to " + o_.out + cpu);
+    // Only this table's valid samples are recorded (service::validate, in the bus guard).
+    const std::vector<bus::GuardCounts> guards = bus::guard_counts();
     for (size_t i = 0; i < topics_.size(); ++i) {
       std::string line = "  " + topics_[i] + ": " + std::to_string(counts_[i]);
-      if (const uint64_t n = not_served_[i].load())
-        line += " (+" + std::to_string(n) + " of other tables, not recorded)";
+      for (const bus::GuardCounts& g : guards) {
+        if (g.topic != topics_[i]) continue;
+        if (g.foreign) line += " (+" + std::to_string(g.foreign) + " of other tables";
+        if (g.dropped_total())
+          line += std::string(g.foreign ? ", +" : " (+") + std::to_string(g.dropped_total()) +
+                  " refused";
+        if (g.foreign || g.dropped_total()) line += ", not recorded)";
+      }
       service::log(kName, line);
     }
   }
@@ -232,7 +238,6 @@ class Recorder {
   std::chrono::system_clock::time_point start_unix_;
   recording::RecordingWriter writer_;  // used by the main thread only
   std::array<uint64_t, kTopics> counts_{};
-  std::array<std::atomic<uint64_t>, kTopics> not_served_{};
   bus::Participant participant_;
   service::DropCounter drops_;
   bus::Mailbox<Received> inbox_;
@@ -257,6 +262,11 @@ int main(int argc, char** argv) {
   app.add_option("--flush-interval-s", o.flush_interval_s,
                  "wall time between writes to the OS; a SIGKILL loses at most this much")
       ->check(CLI::Range(0.001, 1.0))
+      ->capture_default_str();
+  app.add_option("--chunk-kib", o.chunk_kib,
+                 "a chunk's size before compression, at most (it also ends after "
+                 "--flush-interval-s)")
+      ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   app.add_option("--compression", o.compression,
                  "how chunks are stored: zlib (deflate, level 1) or none")

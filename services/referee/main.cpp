@@ -16,6 +16,7 @@
 #include "foos/service/announcer.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
+#include "foos/service/validate.h"
 #include "foos/sim2d/match.h"
 
 using namespace foos;
@@ -80,10 +81,15 @@ class RefereeService {
         ack_writer_(participant_, bus::kLockstepAckTopic),
         // Each state is refereed on the reader's thread the moment it arrives, so that the
         // ack goes out without a hand-off to another thread (on lockstep's critical path).
-        state_reader_(participant_, bus::kTableStateTopic, [this](msg::TableState&& m) {
-          std::lock_guard lock(mutex_);
-          on_state(m);
-        }) {
+        // Only this table's valid states (service::validate, in the bus guard): one with a
+        // non-finite number is refused there, neither refereed nor answered.
+        state_reader_(
+            participant_, bus::kTableStateTopic,
+            [this](msg::TableState&& m) {
+              std::lock_guard lock(mutex_);
+              on_state(m);
+            },
+            false, service::checked<msg::TableState>(o.common.table_id)) {
     if (auto dir = std::filesystem::path(state_file_).parent_path(); !dir.empty())
       std::filesystem::create_directories(dir);
     if (saved_)
@@ -146,16 +152,8 @@ class RefereeService {
 
   // mutex_ held.
   void on_state(const msg::TableState& m) {
-    if (m.table_id() != o_.common.table_id || ended_) return;
+    if (ended_) return;
     drops_.received();
-    // A state with a non-finite number is not refereed (no goal, serve or end from it). Its
-    // decision tick is still answered, without an action, so that lockstep does not wait for
-    // this referee. The reason names no tick: one counter, one log line a second.
-    if (std::string what; !service::finite_state(m, &what)) {
-      drops_.drop("table_state with a non-finite " + what + ": not refereed");
-      if (m.tick() % static_cast<uint64_t>(o_.common.decision_ticks) == 0) ack(m.tick(), {});
-      return;
-    }
     const referee::Decision d =
         referee_.on_state(m.tick(), service::from_msg(model_, m), service::events_of(m));
     if (d.decided) {

@@ -14,6 +14,7 @@
 #include "foos/bus/bus.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
+#include "foos/service/validate.h"
 #include "foos/sim/sim_loop.h"
 #include "foos/sim/sim_table.h"
 
@@ -102,15 +103,20 @@ class Simulator {
         // Inputs are handled on the readers' threads, under mutex_, the moment they arrive; in
         // lockstep the last answer of a tick steps it and publishes the next right there (each
         // hand-off to another thread costs tens of microseconds here, on the critical path).
-        motor_reader_(participant_, bus::kMotorCommandTopic,
-                      [this](msg::MotorCommand&& m) { on_motor(m); }),
+        motor_reader_(
+            participant_, bus::kMotorCommandTopic, [this](msg::MotorCommand&& m) { on_motor(m); },
+            false, service::checked<msg::MotorCommand>(o.common.table_id)),
         control_reader_(
             participant_, bus::kSimControlTopic,
-            [this](msg::SimControl&& m) { on_control(m, sim::SimTable::Via::SimControl); }),
-        ack_reader_(participant_, bus::kLockstepAckTopic, [this](msg::SimControl&& m) {
-          on_control(m, sim::SimTable::Via::LockstepAck);
-        }) {
-    table_.on_drop = [this](const std::string& reason) { drops_.drop(reason); };
+            [this](msg::SimControl&& m) { on_control(m, sim::SimTable::Via::SimControl); }, false,
+            service::checked<msg::SimControl>(o.common.table_id)),
+        ack_reader_(
+            participant_, bus::kLockstepAckTopic,
+            [this](msg::SimControl&& m) { on_control(m, sim::SimTable::Via::LockstepAck); }, false,
+            service::checked<msg::SimControl>(o.common.table_id)) {
+    table_.on_drop = [this](const char* kind, const std::string& detail) {
+      drops_.drop(kind, detail);
+    };
     table_.on_log = [](const std::string& line) { service::log(kName, line); };
     if (table_.camera()) {
       camera_writer_.emplace(participant_, bus::kCameraFrameTopic);
@@ -156,7 +162,7 @@ class Simulator {
     service::log(kName, "stopped at t = " + std::to_string(table_.state().time_s) + " s after " +
                             std::to_string(loop_.published_ticks()) + " ticks, " +
                             std::to_string(states_) + " table states; dropped " +
-                            std::to_string(drops_.dropped_count()) + " commands");
+                            std::to_string(drops_.dropped_count()) + " samples");
     return 0;
   }
 
@@ -164,8 +170,6 @@ class Simulator {
   void on_control(const msg::SimControl& m, sim::SimTable::Via via) {
     std::lock_guard lock(mutex_);
     drops_.received();
-    if (m.table_id() != o_.common.table_id)
-      return drops_.drop("sim_control for table '" + m.table_id() + "', not served here");
     table_.on_control(control_message(m), via);
     wake_.notify_one();  // also a registration, which the start waits for
     advance();
@@ -174,11 +178,9 @@ class Simulator {
   void on_motor(const msg::MotorCommand& m) {
     std::lock_guard lock(mutex_);
     drops_.received();
-    if (m.table_id() != o_.common.table_id)
-      return drops_.drop("motor_command for table '" + m.table_id() + "', not served here");
-    std::string error;
+    std::string error;  // none: the guard validated it (service::validate)
     const std::optional<control::SideMotors> motors = service::decode_motors(m, &error);
-    if (!motors) return drops_.drop(error);
+    if (!motors) return drops_.drop(service::kBadCommand, error);
     table_.on_motor(m.side(), *motors, m.tick());
     advance();
   }

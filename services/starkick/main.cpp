@@ -30,6 +30,7 @@
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
 #include "foos/service/table_reset.h"
+#include "foos/service/validate.h"
 #include "foos/starkick/files.h"
 #include "foos/starkick/session.h"
 
@@ -71,8 +72,10 @@ class StarKick {
         control_writer_(participant_, bus::kSimControlTopic),
         ack_writer_(participant_, bus::kLockstepAckTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
-        state_reader_(participant_, bus::kTableStateTopic,
-                      [this](msg::TableState&& m) { on_state(m); }) {
+        // Only this table's valid samples (service::validate, in the bus guard).
+        state_reader_(
+            participant_, bus::kTableStateTopic, [this](msg::TableState&& m) { on_state(m); },
+            false, service::checked<msg::TableState>(o.common.table_id)) {
     if (resume_ && resume_->demonstration_description != demo_.description)
       service::log(name_, "warning: " + o.state_file + " was learned from another demonstration");
     for (const std::string& f : {o.csv_file, o.state_file})
@@ -86,8 +89,9 @@ class StarKick {
       if (fresh) csv_ << session_csv_header() << '\n';
     }
     if (o.ball == "vision")
-      ball_reader_.emplace(participant_, bus::kBallTopic,
-                           [this](msg::BallEstimate&& m) { on_ball(m); });
+      ball_reader_.emplace(
+          participant_, bus::kBallTopic, [this](msg::BallEstimate&& m) { on_ball(m); }, false,
+          service::checked<msg::BallEstimate>(o.common.table_id));
   }
 
   int run() {
@@ -157,7 +161,6 @@ class StarKick {
   }
 
   void on_ball(const msg::BallEstimate& b) {
-    if (b.table_id() != o_.common.table_id) return;
     std::lock_guard lock(mutex_);
     ball_ = b;
   }
@@ -166,11 +169,7 @@ class StarKick {
   BallEstimate ball_estimate(const msg::TableState& m) {
     BallEstimate e;
     if (o_.ball == "vision") {
-      if (!ball_ || ball_->lost()) return e;
-      if (!(std::isfinite(ball_->x_m()) && std::isfinite(ball_->vx_mps()))) {
-        drops_.drop("foos/ball estimate not finite");
-        return e;
-      }
+      if (!ball_ || ball_->lost()) return e;  // not lost: finite (service::validate)
       e.visible = true;
       e.capture_time_s = ball_->estimate_time_s();
       e.x_m = ball_->x_m(), e.y_m = ball_->y_m();
@@ -186,17 +185,12 @@ class StarKick {
   }
 
   void on_state(const msg::TableState& m) {
-    if (m.table_id() != o_.common.table_id) return;  // another table's
     if (m.tick() % o_.common.decision_ticks != 0) return;
     std::lock_guard lock(mutex_);
     if (stopped_ || session_.done()) return;
     drops_.received();
     last_time_s_ = m.time_s();
     std::string what;
-    if (!service::finite_state(m, &what)) {
-      drops_.drop("table_state not finite (" + what + "); holding");
-      return publish(m.tick(), control::RodCommand{});
-    }
     if (session_.resetting()) {
       // Hold until the simulator says the reset is in (TableReset sends it again meanwhile).
       double t0 = 0;

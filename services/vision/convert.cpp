@@ -7,30 +7,11 @@
 
 namespace foos::vision_service {
 
-std::optional<vision::Frame> frame_of(const msg::CameraFrame& m, const std::string& table_id,
-                                      cv::Size size, std::string* why) {
-  if (m.table_id() != table_id) {
-    *why = "camera_frame for table '" + m.table_id() + "', not served here";
-    return std::nullopt;
-  }
-  if (m.channels() != 1 && m.channels() != 3) {
-    *why = "camera_frame with " + std::to_string(m.channels()) + " channels (1 grey or 3 BGR)";
-    return std::nullopt;
-  }
+std::optional<vision::Frame> frame_of(const msg::CameraFrame& m, cv::Size size, std::string* why) {
   if (m.width() != size.width || m.height() != size.height) {
     *why = "camera_frame of " + std::to_string(m.width()) + "x" + std::to_string(m.height()) +
            ", the calibration is for " + std::to_string(size.width) + "x" +
            std::to_string(size.height);
-    return std::nullopt;
-  }
-  const size_t expected = size_t{m.width()} * m.height() * m.channels();
-  if (m.data().size() != expected) {
-    *why = "camera_frame data of " + std::to_string(m.data().size()) + " bytes, its size says " +
-           std::to_string(expected);
-    return std::nullopt;
-  }
-  if (!std::isfinite(m.capture_time_s())) {
-    *why = "camera_frame capture time is not finite";
     return std::nullopt;
   }
   vision::Frame f;

@@ -17,12 +17,10 @@
 
 namespace foos::vision_service {
 
-// The sample as a frame (its pixels copied: the sample's bytes do not outlive the reader's
-// callback), or nothing with the reason in *why: another table's, a channel count other than
-// 1 or 3, another size than `size` (the calibration's), data of the wrong length, a capture
-// time that is not finite.
-std::optional<vision::Frame> frame_of(const msg::CameraFrame& m, const std::string& table_id,
-                                      cv::Size size, std::string* why);
+// A valid sample (service::validate, in the bus guard: channels, data length, times) as a
+// frame, its pixels copied (the sample's bytes do not outlive the reader's callback), or
+// nothing with the reason in *why: another size than `size` (the calibration's).
+std::optional<vision::Frame> frame_of(const msg::CameraFrame& m, cv::Size size, std::string* why);
 
 // The estimate `ahead` (the track predicted predict_ahead_s past the frame's capture) for the
 // frame `f`; detected and lost are the frame's own (`at_capture`).

@@ -23,6 +23,7 @@
 #include "foos/config/yaml_config.h"
 #include "foos/service/convert.h"
 #include "foos/service/service.h"
+#include "foos/service/validate.h"
 #include "foos/vision/frame_source.h"
 #include "foos/vision/pipeline.h"
 
@@ -102,8 +103,9 @@ class Vision {
       if (const std::string w = bus::socket_buffer_warning(); !w.empty()) service::log(kName, w);
     if (pushed_) {
       announce();
-      frame_reader_.emplace(participant_, bus::kCameraFrameTopic,
-                            [this](msg::CameraFrame&& f) { on_frame(f); });
+      frame_reader_.emplace(
+          participant_, bus::kCameraFrameTopic, [this](msg::CameraFrame&& f) { on_frame(f); },
+          false, service::checked<msg::CameraFrame>(o_.common.table_id));
     }
     std::thread worker([this] { track_frames(); });
     auto last = Clock::now();
@@ -148,10 +150,10 @@ class Vision {
   void on_frame(const msg::CameraFrame& m) {
     drops_.received();
     std::string why;
-    std::optional<vision::Frame> f = vision_service::frame_of(m, o_.common.table_id, size_, &why);
-    if (!f) return drops_.drop(why);
+    std::optional<vision::Frame> f = vision_service::frame_of(m, size_, &why);
+    if (!f) return drops_.drop("not the calibrated size", why);
     if (!pushed_->push(std::move(*f)))
-      drops_.drop("camera_frame pushed out by newer ones before it was tracked");
+      drops_.drop("pushed out", "a camera_frame pushed out by newer ones before it was tracked");
   }
 
   // The worker: one frame through the loop, its estimate out.

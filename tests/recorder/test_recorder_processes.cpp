@@ -209,7 +209,10 @@ int states_in_log(const std::string& log) {
 TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   start("rec-every-tick");
   const fs::path rec = dir_ / "run.foosrec";
-  auto recorder1 = recorder(rec, table_id_);
+  // Chunks of 16 KiB: several whatever the speed of the machine (a chunk also ends after the
+  // flush interval of wall time, and lockstep may play the 2 s within one).
+  auto recorder1 = spawn("recorder." + table_id_, {"foos-recorder", "--table-id", table_id_,
+                                                   "--out", rec.string(), "--chunk-kib", "16"});
   // DDS delivers nothing written before the match, and discovery can take a few seconds
   // (more under load) while the 2 s of play take tens of milliseconds in lockstep. So the
   // controls first, the simulator once the recorder hears their motor commands, and the

@@ -201,7 +201,10 @@ TEST_F(Agent, PlaysTheAwaySideInItsSideFrameAtThePolicysPowerLevels) {
   plays_tick_tack("away", {0.8, 0.5});
 }
 
-TEST_F(Agent, TableStateWithNanIsDroppedCountedAndAnsweredWithHold) {
+// A table state with NaN is refused by the agent's guard as it arrives (service::validate):
+// counted, logged, never decided on nor answered (a forged tick gets no answer); the states
+// around it are answered as usual.
+TEST_F(Agent, TableStateWithNanIsRefusedOnArrivalCountedAndNeverAnswered) {
   Bus b;
   bus::Writer<msg::TableState, msg::TableStatePubSubType> states(b.p, bus::kTableStateTopic);
   ChildProcess agent({bin("foos-agent"), "--table-id", "t1", "--side", "home", "--policy", policy_},
@@ -239,11 +242,11 @@ TEST_F(Agent, TableStateWithNanIsDroppedCountedAndAnsweredWithHold) {
   }
   const uint64_t nan_tick = tick + 10;
   while (tick < nan_tick + 10) write(tick == nan_tick);
-  // One answer per state: 5 finite, the NaN one, 4 finite.
+  // One answer per finite state: 5, then (not the NaN one) 4.
   ASSERT_TRUE(eventually(
       [&] {
         std::lock_guard l(b.mutex);
-        return b.commands.size() >= before + 10;
+        return b.commands.size() >= before + 9;
       },
       5s))
       << agent.output();
@@ -251,25 +254,26 @@ TEST_F(Agent, TableStateWithNanIsDroppedCountedAndAnsweredWithHold) {
       [&] {
         std::lock_guard l(b.mutex);
         auto it = b.diagnostics.find("foos-agent.home");
-        return it != b.diagnostics.end() && it->second.dropped() == 1;
+        if (it == b.diagnostics.end() || it->second.dropped() != 1) return false;
+        for (const msg::TopicGuard& g : it->second.guards())
+          if (g.topic() == bus::kTableStateTopic)
+            for (const msg::DropKind& k : g.dropped())
+              if (k.kind() == "not finite" && k.count() == 1) return true;
+        return false;
       },
       5s))
       << agent.output();
   {
     std::lock_guard l(b.mutex);
-    int answered = 0;
-    for (const auto& c : b.commands) {
-      if (c.tick() == nan_tick) {
-        ++answered;
-        EXPECT_EQ(c.rods()[0].mode(), 0) << "the NaN tick must be a hold";
-      }
-    }
-    EXPECT_EQ(answered, 1) << "the NaN tick is answered once";
+    EXPECT_EQ(b.commands.size(), before + 9);
+    for (const auto& c : b.commands) EXPECT_NE(c.tick(), nan_tick) << "the NaN tick answered";
   }
   EXPECT_TRUE(agent.running());
   agent.kill(SIGINT);
   EXPECT_EQ(agent.wait(), 0);
-  EXPECT_NE(agent.output().find("home.midfield not finite"), std::string::npos) << agent.output();
+  EXPECT_NE(agent.output().find("foos/table_state: not finite: rod lateral position"),
+            std::string::npos)
+      << agent.output();
 }
 
 TEST_F(Agent, BadPolicyFileEndsItWithTheFilesName) {

@@ -57,6 +57,21 @@ class Bus {
     auto it = diagnostics.find(process_at_table);
     return it == diagnostics.end() ? 0 : it->second.dropped();
   }
+  // What the process's guard of `topic` refused of `kind`, or with kind "foreign" its count of
+  // other tables' samples (diagnostics' guards).
+  uint64_t guarded(const std::string& process_at_table, const std::string& topic,
+                   const std::string& kind) {
+    std::lock_guard l(mutex);
+    auto it = diagnostics.find(process_at_table);
+    if (it == diagnostics.end()) return 0;
+    for (const msg::TopicGuard& g : it->second.guards()) {
+      if (g.topic() != topic) continue;
+      if (kind == "foreign") return g.foreign();
+      for (const msg::DropKind& k : g.dropped())
+        if (k.kind() == kind) return k.count();
+    }
+    return 0;
+  }
 };
 
 msg::MotorCommand motor(const std::string& table, int side, float lateral_u, int rod = 3) {
@@ -89,9 +104,7 @@ msg::RodCommands rod_command(const std::string& table, int role, int mode, doubl
 
 class Services : public ::testing::Test {
  protected:
-  void SetUp() override {
-    testing::use_private_domain();
-  }
+  void SetUp() override { testing::use_private_domain(); }
   std::string log(const std::string& name) { return ::testing::TempDir() + name + ".log"; }
 };
 
@@ -107,15 +120,19 @@ TEST_F(Services, BadMotorCommandsAreDroppedCountedAndNeverObeyed) {
   b.motor.write(motor("t1", 0, 1.5f));
   b.motor.write(motor("t1", 7, 0.5f));
   b.motor.write(motor("elsewhere", 0, 0.5f));
-  // Five bad samples: five drops in the simulator's diagnostics (published once a second).
-  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t1") == 5; }, 5s))
+  // Four bad samples: four drops in the simulator's diagnostics (published once a second),
+  // refused by its guard as commands it cannot obey; another table's is foreign, not a fault.
+  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t1") == 4; }, 5s))
       << b.dropped("foos-sim@t1");
+  EXPECT_EQ(b.guarded("foos-sim@t1", bus::kMotorCommandTopic, "command not obeyable"), 4u);
+  EXPECT_TRUE(eventually(
+      [&] { return b.guarded("foos-sim@t1", bus::kMotorCommandTopic, "foreign") == 1; }, 5s));
   const msg::TableState s = *b.state("t1");
   for (const auto& rod : s.rods()) EXPECT_EQ(rod.lateral().position(), 0.0);
   EXPECT_TRUE(sim.running());
   sim.kill(SIGTERM);
   EXPECT_EQ(sim.wait(), 0) << sim.output();
-  EXPECT_NE(sim.output().find("dropped 5 commands"), std::string::npos) << sim.output();
+  EXPECT_NE(sim.output().find("dropped 4 samples"), std::string::npos) << sim.output();
 }
 
 TEST_F(Services, BadRodCommandsAreDroppedByControlAndGoodOnesObeyed) {
@@ -132,9 +149,15 @@ TEST_F(Services, BadRodCommandsAreDroppedByControlAndGoodOnesObeyed) {
   b.home_commands.write(rod_command("t1", 3, 2, 2.0));           // discrete 2
   b.home_commands.write(rod_command("t1", 3, 3, 1.5, 0.0));      // target beyond travel
   b.home_commands.write(rod_command("other", 3, 1, 0.5));        // another table
-  EXPECT_TRUE(eventually([&] { return b.dropped("foos-control.home@t1") == 6; }, 5s))
+  // Five refused by the control's guard, as commands no rod can obey; the other table's is
+  // foreign.
+  EXPECT_TRUE(eventually([&] { return b.dropped("foos-control.home@t1") == 5; }, 5s))
       << b.dropped("foos-control.home@t1") << "\n"
       << control.output();
+  const std::string topic = bus::rod_command_topic(0);
+  EXPECT_EQ(b.guarded("foos-control.home@t1", topic, "command not obeyable"), 5u);
+  EXPECT_TRUE(
+      eventually([&] { return b.guarded("foos-control.home@t1", topic, "foreign") == 1; }, 5s));
   const double x0 = b.state("t1")->rods()[3].lateral().position();
   EXPECT_EQ(x0, 0.0);
   // A good one moves the attack rod (0.3 of 3.5 m/s for 0.1 s: ~0.1 m, travel-limited).
@@ -156,9 +179,11 @@ TEST_F(Services, TwoTablesInOneDomainDoNotSeeEachOthersCommands) {
   EXPECT_TRUE(
       eventually([&] { return b.state("t-a")->rods()[3].lateral().position() > 0.02; }, 3s));
   EXPECT_EQ(b.state("t-b")->rods()[3].lateral().position(), 0.0);
-  // t-b counted t-a's commands as not its own.
-  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t-b") >= 30; }, 3s))
-      << b.dropped("foos-sim@t-b");
+  // t-b's guard counted t-a's commands as another table's, not as faults.
+  EXPECT_TRUE(eventually(
+      [&] { return b.guarded("foos-sim@t-b", bus::kMotorCommandTopic, "foreign") >= 30; }, 3s))
+      << b.guarded("foos-sim@t-b", bus::kMotorCommandTopic, "foreign");
+  EXPECT_EQ(b.dropped("foos-sim@t-b"), 0u);
 }
 
 TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {

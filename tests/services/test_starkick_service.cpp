@@ -52,10 +52,9 @@ class StarKickService : public ::testing::Test {
       a.insert(a.begin() + 1, common.begin(), common.end());
       return a;
     };
-    ChildProcess sim(
-        with({bin("foos-sim"), "--clock", "lockstep", "--wait-agents", "1", "--wait-players", "1",
-              "--wait-readers", "1"}),
-        log("sim-" + name));
+    ChildProcess sim(with({bin("foos-sim"), "--clock", "lockstep", "--wait-agents", "1",
+                           "--wait-players", "1", "--wait-readers", "1"}),
+                     log("sim-" + name));
     ChildProcess control(with({bin("foos-control"), "--side", "home"}), log("control-" + name));
     ChildProcess learner(with({bin("foos-starkick"), "--trials", std::to_string(trials), "--state",
                                state_, "--csv", csv_}),
@@ -114,7 +113,7 @@ TEST_F(StarKickService, PlaysTrialsInLockstepSavesItsStateAndTheNextSessionConti
   EXPECT_EQ(s.lock.trials, 6);
 }
 
-TEST_F(StarKickService, TableStateWithNanIsDroppedCountedAndAnswered) {
+TEST_F(StarKickService, TableStateWithNanIsRefusedOnArrivalAndNeverAnswered) {
   ChildProcess learner({bin("foos-starkick"), "--table-id", "tn", "--trials", "1"},
                        log("starkick"));
   bus::Participant p("test");
@@ -128,17 +127,23 @@ TEST_F(StarKickService, TableStateWithNanIsDroppedCountedAndAnswered) {
       });
   ASSERT_TRUE(states.wait_for_readers(1, 10s));
   ASSERT_TRUE(commands.wait_for_writers(1, 10s));
-  msg::TableState bad;
+  msg::TableState bad, good;
   bad.table_id("tn");
   bad.ball().x_m(std::nan(""));
   bad.ball().in_play(true);
-  // Until the first answer: a writer may match our reader a little after we matched it.
+  good.table_id("tn");
+  // A NaN state, then a finite one, until the first answer (a writer may match our reader a
+  // little after we matched it): the NaN ones are refused by the guard as they arrive, never
+  // answered; the finite ones are (the learner holds, then resets the table for its trial).
   uint64_t written = 0;
   ASSERT_TRUE(testing::eventually(
       [&] {
-        bad.tick(4 + 2 * written);
-        bad.time_s(0.04 + 0.02 * written++);
+        bad.tick(4 + 4 * written);
+        bad.time_s(0.04 + 0.04 * written);
         states.write(bad);
+        good.tick(6 + 4 * written);
+        good.time_s(0.06 + 0.04 * written++);
+        states.write(good);
         std::this_thread::sleep_for(20ms);
         std::lock_guard l(mutex);
         return !answers.empty();
@@ -146,9 +151,9 @@ TEST_F(StarKickService, TableStateWithNanIsDroppedCountedAndAnswered) {
       10s));
   {
     std::lock_guard l(mutex);
-    // Every answer is a hold of home.attack, for the tick it answers.
+    // Every answer is a hold of home.attack, for a finite state's tick.
     for (const msg::RodCommands& a : answers) {
-      EXPECT_EQ(a.tick() % 2, 0u);
+      EXPECT_EQ(a.tick() % 4, 2u) << "a NaN state's tick " << a.tick() << " was answered";
       ASSERT_EQ(a.rods().size(), 1u);
       EXPECT_EQ(a.rods()[0].role(), 3);
       EXPECT_EQ(a.rods()[0].mode(), 0);
@@ -157,7 +162,7 @@ TEST_F(StarKickService, TableStateWithNanIsDroppedCountedAndAnswered) {
   learner.kill(SIGINT);
   EXPECT_EQ(learner.wait(), 0) << learner.output();
   const std::string out = learner.output();
-  EXPECT_NE(out.find("table_state not finite (ball)"), std::string::npos) << out;
+  EXPECT_NE(out.find("foos/table_state: not finite: ball x"), std::string::npos) << out;
   EXPECT_NE(out.find("stopped after 0 trials"), std::string::npos) << out;
   EXPECT_EQ(out.find(" 0 dropped"), std::string::npos) << out;
 }

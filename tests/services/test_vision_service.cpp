@@ -88,7 +88,7 @@ TEST_F(VisionService, CorruptFramesAreDroppedAndCountedAndGoodOnesTracked) {
   bus::Writer<msg::CameraFrame, msg::CameraFramePubSubType> frames(p, bus::kCameraFrameTopic);
   std::mutex mutex;
   std::vector<msg::BallEstimate> balls;
-  uint64_t dropped = 0;
+  uint64_t dropped = 0, foreign = 0;
   bus::Reader<msg::BallEstimate, msg::BallEstimatePubSubType> ball_reader(
       p, bus::kBallTopic, [&](msg::BallEstimate&& b) {
         std::lock_guard lock(mutex);
@@ -97,13 +97,17 @@ TEST_F(VisionService, CorruptFramesAreDroppedAndCountedAndGoodOnesTracked) {
   bus::Reader<msg::Diagnostics, msg::DiagnosticsPubSubType> diag_reader(
       p, bus::kDiagnosticsTopic, [&](msg::Diagnostics&& d) {
         std::lock_guard lock(mutex);
-        if (d.process() == "foos-vision") dropped = d.dropped();
+        if (d.process() != "foos-vision") return;
+        dropped = d.dropped();
+        for (const msg::TopicGuard& g : d.guards())
+          if (g.topic() == bus::kCameraFrameTopic) foreign = g.foreign();
       });
   ASSERT_TRUE(frames.wait_for_readers(1, 10s)) << vision.output();
   ASSERT_TRUE(ball_reader.wait_for_writers(1, 10s)) << vision.output();
 
-  // Five bad ones: another size than the calibration's, data cut short, two channels, another
-  // table's, a capture time that is not a number.
+  // Four bad ones and another table's: another size than the calibration's (refused by the
+  // service), data cut short, two channels, a capture time that is not a number (refused by
+  // its guard on arrival), and a frame of table t9 (foreign: not a fault).
   const cv::Mat& good = filmed.images[0];
   cv::Mat small;
   cv::resize(good, small, {320, 240});
@@ -124,8 +128,9 @@ TEST_F(VisionService, CorruptFramesAreDroppedAndCountedAndGoodOnesTracked) {
   // 4 frames: a slow reader loses old ones, as it should with a real camera).
   ASSERT_TRUE(eventually([&] {
     std::lock_guard lock(mutex);
-    return dropped == 5;
+    return dropped == 4 && foreign == 1;
   })) << dropped
+      << " dropped, " << foreign << " foreign"
       << "\n"
       << vision.output();
   for (size_t i = 0; i < filmed.images.size(); ++i) {
@@ -140,7 +145,7 @@ TEST_F(VisionService, CorruptFramesAreDroppedAndCountedAndGoodOnesTracked) {
   EXPECT_TRUE(eventually(
       [&] {
         std::lock_guard lock(mutex);
-        return balls.size() >= filmed.images.size() && dropped == 5;
+        return balls.size() >= filmed.images.size() && dropped == 4;
       },
       10s))
       << balls.size() << " estimates, " << dropped << " dropped\n"
@@ -148,7 +153,7 @@ TEST_F(VisionService, CorruptFramesAreDroppedAndCountedAndGoodOnesTracked) {
   ASSERT_TRUE(vision.running()) << vision.output();
   vision.kill(SIGTERM);
   EXPECT_EQ(vision.wait(), 0) << vision.output();
-  EXPECT_NE(vision.output().find("dropped 5 frames"), std::string::npos) << vision.output();
+  EXPECT_NE(vision.output().find("dropped 4 frames"), std::string::npos) << vision.output();
 
   std::lock_guard lock(mutex);
   ASSERT_EQ(balls.size(), filmed.images.size());

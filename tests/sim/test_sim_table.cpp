@@ -23,7 +23,9 @@ class SimTableTest : public ::testing::Test {
   SimTable table{model, {}};
   std::vector<std::string> drops, logs;
   void SetUp() override {
-    table.on_drop = [this](const std::string& r) { drops.push_back(r); };
+    table.on_drop = [this](const char* kind, const std::string& r) {
+      drops.push_back(std::string(kind) + ": " + r);
+    };
     table.on_log = [this](const std::string& l) { logs.push_back(l); };
   }
   static ControlMessage message(const std::string& id, Kind kind, Role role, uint64_t tick = 0,
@@ -77,11 +79,11 @@ TEST_F(SimTableTest, BadBytesAreDroppedNamingTheField) {
   m.kind = 0, m.role = 7;
   table.on_control(m);
   ASSERT_EQ(drops.size(), 2u);
-  EXPECT_EQ(drops[0], "sim_control kind 9 (0..4)");
-  EXPECT_EQ(drops[1], "sim_control role 7");
+  EXPECT_EQ(drops[0], "unknown value: sim_control kind 9 (0..4)");
+  EXPECT_EQ(drops[1], "unknown value: sim_control role 7");
   EXPECT_TRUE(table.roster().agents().empty());
   table.on_control(message("ref", Kind::Ack, Role::Referee, 0, static_cast<Action>(6)));
-  EXPECT_EQ(drops.back(), "sim_control action 6 is unknown (0..3)");
+  EXPECT_EQ(drops.back(), "unknown value: sim_control action 6 is unknown (0..3)");
 }
 
 // Registrations on sim_control, acks on lockstep_ack: a message on the other topic is dropped
@@ -90,11 +92,13 @@ TEST_F(SimTableTest, AMessageOnTheWrongTopicIsDroppedNamingIt) {
   table.on_control(message("ref", Kind::Register, Role::Referee), SimTable::Via::LockstepAck);
   EXPECT_TRUE(table.roster().agents().empty());
   ASSERT_EQ(drops.size(), 1u);
-  EXPECT_EQ(drops.back(), "kind 0 from ref on foos/lockstep_ack: only acks (2) go there");
+  EXPECT_EQ(drops.back(),
+            "wrong topic: kind 0 from ref on foos/lockstep_ack: only acks (2) go there");
   table.on_control(message("ref", Kind::Register, Role::Referee), SimTable::Via::SimControl);
   table.begin_tick();
   table.on_control(place(0, 0.1, -0.05, 1.0, 0.0), SimTable::Via::SimControl);
-  EXPECT_EQ(drops.back(), "an ack from ref on foos/sim_control: acks go on foos/lockstep_ack");
+  EXPECT_EQ(drops.back(),
+            "wrong topic: an ack from ref on foos/sim_control: acks go on foos/lockstep_ack");
   EXPECT_FALSE(table.answered());
   EXPECT_FALSE(table.state().ball.in_play);
   table.on_control(place(0, 0.1, -0.05, 1.0, 0.0), SimTable::Via::LockstepAck);
@@ -111,7 +115,7 @@ TEST_F(SimTableTest, AnAckPlacesTheBallOnceAndAFutureAckIsStale) {
   table.on_control(place(0, 0.1, -0.05, 1.0, 0.0));  // the same ack again: not obeyed
   EXPECT_NEAR(table.state().ball.x_m, 0.11, 2e-4);
   table.on_control(place(5, 0.0, 0.0, 0.0, 0.0));  // tick 5 was never published
-  EXPECT_EQ(drops.back(), "sim_control ack of tick 5 > current 1");
+  EXPECT_EQ(drops.back(), "ahead of the table: sim_control ack of tick 5 > current 1");
   table.on_control(message("ref", Kind::Ack, Role::Referee, 1, Action::RemoveBall));
   EXPECT_FALSE(table.state().ball.in_play);
 }
@@ -153,7 +157,7 @@ TEST_F(SimTableTest, AResetPlacesTheRodsKeepsTheClockAndIsAnnounced) {
   m.tick = 4;
   table.end_tick();
   table.on_control(m);
-  EXPECT_EQ(drops.back(), "reset with a non-finite position for away.defense");
+  EXPECT_EQ(drops.back(), "not finite: reset with a non-finite position for away.defense");
 }
 
 // table_state at the decision rate: due on every state_ticks-th tick from tick 0; the events

@@ -164,6 +164,32 @@ Participant::Participant(const std::string& name, const std::string& profile_fil
                              ")");
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (participant_->register_content_filter_factory(kGuardFilterClass, &guards_) !=
+      ReturnCode_t::RETCODE_OK)
+    throw std::runtime_error(name + ": cannot register the readers' guard filter");
+}
+
+dds::ContentFilteredTopic* Participant::guarded_topic(dds::Topic* topic, GuardFilter* guard) {
+  std::lock_guard lock(mutex_);
+  const std::string id = guards_.add(guard);
+  // The expression names the reader's guard; the filtered topic's name is this process's own.
+  dds::ContentFilteredTopic* t = participant_->create_contentfilteredtopic(
+      topic->get_name() + "/" + id, topic, id, {}, kGuardFilterClass);
+  if (!t) {
+    guards_.remove(id);
+    throw std::runtime_error("cannot create the guarded view of " + topic->get_name());
+  }
+  guard_ids_[t] = id;
+  return t;
+}
+
+void Participant::remove_guarded_topic(dds::ContentFilteredTopic* guarded) {
+  std::lock_guard lock(mutex_);
+  participant_->delete_contentfilteredtopic(guarded);
+  if (const auto it = guard_ids_.find(guarded); it != guard_ids_.end()) {
+    guards_.remove(it->second);
+    guard_ids_.erase(it);
+  }
 }
 
 Participant::~Participant() {

@@ -95,6 +95,9 @@ dds::DataWriterQos writer_qos(const std::string& topic) {
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
   q.reliable_writer_qos().times.nackSupressionDuration =
       eprosima::fastrtps::Duration_t(0, 10000000);
+  // No writer-side content filtering: each reader's guard filters for itself (guard.h).
+  q.writer_resource_limits().reader_filters_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig::fixed_size_configuration(0);
   return q;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "foos/bus/guard.h"
 #include "foos/sim2d/frames.h"
 
 namespace foos::service {
@@ -224,6 +225,28 @@ msg::Diagnostics diagnostics(const std::string& table_id, const std::string& pro
   d.process(process);
   d.time_s(time_s);
   d.received(drops.received_count());
+  for (const bus::GuardCounts& g : bus::guard_counts()) {
+    if (d.guards().size() >= 16) break;  // the IDL's bound; we read fewer topics
+    msg::TopicGuard t;
+    t.topic(g.topic);
+    t.accepted(g.accepted);
+    t.foreign(g.foreign);
+    for (const auto& [kind, count] : g.dropped) {
+      if (t.dropped().size() >= 16) break;
+      msg::DropKind k;
+      k.kind(kind);
+      k.count(count);
+      t.dropped().push_back(k);
+    }
+    d.guards().push_back(std::move(t));
+  }
+  for (const auto& [kind, count] : drops.by_kind()) {
+    if (d.drop_kinds().size() >= 32) break;
+    msg::DropKind k;
+    k.kind(kind);
+    k.count(count);
+    d.drop_kinds().push_back(k);
+  }
   d.dropped(drops.dropped_count());
   d.last_drop_reason(drops.last_reason());
   d.rate_hz(rate_hz);

@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "foos/service/validate.h"
+
 namespace foos::service {
 
 void add_ball_options(CLI::App& app, std::string& ball, double& ball_wait_s) {
@@ -24,15 +26,17 @@ PlayerInput::PlayerInput(bus::Participant& participant, const CommonOptions& com
       mutex_(mutex),
       decide_(std::move(decide)),
       // Decides on the reader's own thread: one thread hand-off less on lockstep's critical path.
-      state_reader_(participant, bus::kTableStateTopic,
-                    [this](msg::TableState&& m) { on_state(m); }) {
+      // Only this table's valid samples (service::validate, in the bus guard).
+      state_reader_(
+          participant, bus::kTableStateTopic, [this](msg::TableState&& m) { on_state(m); }, false,
+          checked<msg::TableState>(common.table_id)) {
   if (vision_)
-    ball_reader_.emplace(participant, bus::kBallTopic,
-                         [this](msg::BallEstimate&& m) { on_ball(m); });
+    ball_reader_.emplace(
+        participant, bus::kBallTopic, [this](msg::BallEstimate&& m) { on_ball(m); }, false,
+        checked<msg::BallEstimate>(common.table_id));
 }
 
 void PlayerInput::on_state(const msg::TableState& in) {
-  if (in.table_id() != table_id_) return;  // another table's
   std::lock_guard lock(mutex_);
   if (stopped_) return;
   if (in.tick() % decision_ticks_ != 0) {
@@ -65,7 +69,6 @@ void PlayerInput::on_state(const msg::TableState& in) {
 }
 
 void PlayerInput::on_ball(const msg::BallEstimate& b) {
-  if (b.table_id() != table_id_) return;
   std::lock_guard lock(mutex_);
   if (stopped_) return;
   ball_ = b;

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "foos/bus/bus.h"
+#include "foos/bus/guard.h"
 #include "foos/config/yaml_config.h"
 
 namespace foos::service {
@@ -57,32 +58,38 @@ void log(const std::string& service, const std::string& line) {
   std::cout << service << ": " << line << std::endl;
 }
 
-void DropCounter::drop(const std::string& reason) {
+void DropCounter::drop(const char* kind, const std::string& detail) {
   std::lock_guard lock(mutex_);
-  ++counts_[reason];
-  last_reason_ = reason;
+  const uint64_t n = ++counts_[kind];
+  last_reason_ = detail.empty() ? std::string(kind) : std::string(kind) + ": " + detail;
   const auto now = std::chrono::steady_clock::now();
-  auto& last = last_logged_[reason];
-  if (now - last > std::chrono::seconds(1)) {
+  auto& last = last_logged_[kind];
+  if (n == 1 || now - last > std::chrono::seconds(1)) {
     last = now;
-    std::cerr << service_ << ": dropped (" << counts_[reason] << "x so far): " << reason
-              << std::endl;
+    std::cerr << service_ << ": dropped (" << n << "x so far): " << last_reason_ << std::endl;
   }
 }
 
-uint64_t DropCounter::dropped_count() const {
+uint64_t DropCounter::own_dropped_count() const {
   std::lock_guard lock(mutex_);
   uint64_t n = 0;
   for (const auto& [r, c] : counts_) n += c;
   return n;
 }
 
-std::string DropCounter::last_reason() const {
-  std::lock_guard lock(mutex_);
-  return last_reason_;
+uint64_t DropCounter::dropped_count() const {
+  return own_dropped_count() + bus::guard_dropped_total();
 }
 
-std::map<std::string, uint64_t> DropCounter::by_reason() const {
+std::string DropCounter::last_reason() const {
+  {
+    std::lock_guard lock(mutex_);
+    if (!last_reason_.empty()) return last_reason_;
+  }
+  return bus::guard_last_drop();
+}
+
+std::map<std::string, uint64_t> DropCounter::by_kind() const {
   std::lock_guard lock(mutex_);
   return counts_;
 }

@@ -38,8 +38,8 @@ SimTable::SimTable(const sim2d::TableModel& model, const SimTableConfig& config)
   if (config_.serve_at_start) sim2d::place_ball(state_, 0.0, 0.0, 0.3, 1.0);
 }
 
-void SimTable::drop(const std::string& reason) const {
-  if (on_drop) on_drop(reason);
+void SimTable::drop(const char* kind, const std::string& detail) const {
+  if (on_drop) on_drop(kind, detail);
 }
 
 void SimTable::log(const std::string& line) const {
@@ -53,18 +53,19 @@ void SimTable::on_motor(int side, const control::SideMotors& motors, uint64_t ti
 
 void SimTable::on_control(const ControlMessage& c, Via via) {
   const std::optional<Kind> kind = lockstep::kind_of(c.kind);
-  if (!kind) return drop("sim_control kind " + std::to_string(c.kind) + " (0..4)");
+  if (!kind) return drop("unknown value", "sim_control kind " + std::to_string(c.kind) + " (0..4)");
   if (via == Via::SimControl && *kind == Kind::Ack)
-    return drop("an ack from " + c.agent_id + " on foos/sim_control: acks go on foos/lockstep_ack");
+    return drop("wrong topic",
+                "an ack from " + c.agent_id + " on foos/sim_control: acks go on foos/lockstep_ack");
   if (via == Via::LockstepAck && *kind != Kind::Ack)
-    return drop("kind " + std::to_string(c.kind) + " from " + c.agent_id +
-                " on foos/lockstep_ack: only acks (2) go there");
+    return drop("wrong topic", "kind " + std::to_string(c.kind) + " from " + c.agent_id +
+                                   " on foos/lockstep_ack: only acks (2) go there");
   if (*kind == Kind::Unregister) {
     roster_.remove(c.agent_id);
     return;
   }
   const std::optional<Role> role = lockstep::role_of(c.role);
-  if (!role) return drop("sim_control role " + std::to_string(c.role));
+  if (!role) return drop("unknown value", "sim_control role " + std::to_string(c.role));
   // Any message of an agent registers it (the topic keeps only each agent's last message).
   if (roster_.add(c.agent_id, *role, c.side, c.period_ticks))
     log("agent " + c.agent_id + " registered");
@@ -73,8 +74,8 @@ void SimTable::on_control(const ControlMessage& c, Via via) {
   if (*kind != Kind::Ack) return;
   switch (roster_.ack(c.agent_id, c.tick, tick_)) {
     case lockstep::AckResult::Future:  // an ack of a tick this simulator did not publish
-      return drop("sim_control ack of tick " + std::to_string(c.tick) + " > current " +
-                  std::to_string(tick_));
+      return drop("ahead of the table", "sim_control ack of tick " + std::to_string(c.tick) +
+                                            " > current " + std::to_string(tick_));
     case lockstep::AckResult::Repeated:
     case lockstep::AckResult::Unknown:
       return;
@@ -82,7 +83,9 @@ void SimTable::on_control(const ControlMessage& c, Via via) {
       break;
   }
   const std::optional<Action> action = lockstep::action_of(c.action);
-  if (!action) return drop("sim_control action " + std::to_string(c.action) + " is unknown (0..3)");
+  if (!action)
+    return drop("unknown value",
+                "sim_control action " + std::to_string(c.action) + " is unknown (0..3)");
   const bool places_ball =
       *action == Action::PlaceBall || (*action == Action::Reset && c.ball_in_play);
   const double r = model_.ball_radius_m;
@@ -91,7 +94,7 @@ void SimTable::on_control(const ControlMessage& c, Via via) {
          std::isfinite(c.vy_mps)) ||
        std::abs(c.x_m) > model_.half_length_m - r || std::abs(c.y_m) > model_.half_width_m - r ||
        std::hypot(c.vx_mps, c.vy_mps) > kMaxPlacedSpeed_mps))
-    return drop("ball placed outside the field, not finite, or faster than 20 m/s");
+    return drop("out of range", "ball placed outside the field, not finite, or faster than 20 m/s");
   switch (*action) {
     case Action::None:
       break;
@@ -112,7 +115,7 @@ void SimTable::on_control(const ControlMessage& c, Via via) {
 void SimTable::reset_to(const ControlMessage& c) {
   for (int r = 0; r < sim2d::kRods; ++r)
     if (!std::isfinite(c.rod_lateral_m[r]) || !std::isfinite(c.rod_angle_rad[r]))
-      return drop("reset with a non-finite position for " + sim2d::rod_id(r));
+      return drop("not finite", "reset with a non-finite position for " + sim2d::rod_id(r));
   const double t = state_.time_s;
   const uint64_t steps = state_.step_count;
   state_ = sim2d::initial_state(model_);

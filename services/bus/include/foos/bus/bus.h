@@ -15,15 +15,18 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "foos/bus/guard.h"
 #include "foos/bus/qos.h"
 
 namespace foos::bus {
@@ -148,10 +151,11 @@ class Writer {
 template <class T, class PubSubType>
 class Reader {
  public:
-  // `on_sample` runs on the participant's listener thread, once per valid sample. keep_all: see
-  // reader_qos.
+  // `on_sample` runs on the participant's listener thread, once per sample that passed the
+  // guard (guard.h): well-formed bytes, and accepted by `check` (none: every well-formed
+  // sample). keep_all: see reader_qos.
   Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
-         bool keep_all = false);
+         bool keep_all = false, Check<T> check = {});
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -175,6 +179,8 @@ class Reader {
   };
   Participant& participant_;
   dds::Topic* topic_ = nullptr;
+  TypedGuard<T, PubSubType> guard_;
+  dds::ContentFilteredTopic* guarded_ = nullptr;
   dds::DataReader* reader_ = nullptr;
   std::atomic<int> matched_{0};
   Listener listener_;
@@ -201,14 +207,19 @@ class Participant {
     PubSubType probe;
     const std::string type_name = probe.getName();
     if (!participant_->find_type(type_name))
-      dds::TypeSupport(new PubSubType()).register_type(participant_);
+      dds::TypeSupport(new GuardedType<PubSubType>()).register_type(participant_);
     if (auto* d = participant_->lookup_topicdescription(name)) return static_cast<dds::Topic*>(d);
     dds::Topic* t = participant_->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
     if (!t) throw std::runtime_error("cannot create topic " + name);
     return t;
   }
+  // A reader's view of `topic` through `guard` (guard.h), and its removal.
+  dds::ContentFilteredTopic* guarded_topic(dds::Topic* topic, GuardFilter* guard);
+  void remove_guarded_topic(dds::ContentFilteredTopic* guarded);
 
  private:
+  GuardFactory guards_;  // before participant_: it outlives the filtered topics
+  std::map<dds::ContentFilteredTopic*, std::string> guard_ids_;
   std::mutex mutex_;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
@@ -243,12 +254,13 @@ bool Writer<T, P>::wait_for_readers(int n, std::chrono::milliseconds timeout) co
 
 template <class T, class P>
 Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
-                     bool keep_all)
-    : participant_(p) {
+                     bool keep_all, Check<T> check)
+    : participant_(p), guard_(topic, std::move(check)) {
   topic_ = p.topic<P>(topic);
+  guarded_ = p.guarded_topic(topic_, &guard_);
   listener_.on_sample = std::move(on_sample);
   listener_.matched = &matched_;
-  reader_ = p.subscriber()->create_datareader(topic_, reader_qos(topic, keep_all), &listener_);
+  reader_ = p.subscriber()->create_datareader(guarded_, reader_qos(topic, keep_all), &listener_);
   if (!reader_) throw std::runtime_error("cannot create a reader on " + topic);
 }
 
@@ -256,6 +268,7 @@ template <class T, class P>
 Reader<T, P>::~Reader() {
   reader_->set_listener(nullptr);
   participant_.subscriber()->delete_datareader(reader_);
+  participant_.remove_guarded_topic(guarded_);
 }
 
 template <class T, class P>

@@ -39,16 +39,22 @@ int run_service(const std::string& name, int argc, char** argv, CLI::App& app,
 
 void log(const std::string& service, const std::string& line);
 
-// Input that was not obeyed: counted per reason, logged at most once a second per reason.
+// Input that was not obeyed: counted per reason kind (a string literal, so the counts stay
+// bounded however many different values arrive), logged with its detail (the values) at most
+// once a second per kind. Samples refused on arrival are the bus guards' (bus/guard.h); this is
+// what a service refuses of an accepted sample (a tick it did not ask for, a command its
+// control cannot obey).
 class DropCounter {
  public:
   explicit DropCounter(std::string service) : service_(std::move(service)) {}
   void received() { ++received_; }
-  void drop(const std::string& reason);
+  void drop(const char* kind, const std::string& detail = "");
   uint64_t received_count() const { return received_; }
+  // Every drop of the process: this counter's and its bus guards' (refused on arrival).
   uint64_t dropped_count() const;
-  std::string last_reason() const;
-  std::map<std::string, uint64_t> by_reason() const;
+  uint64_t own_dropped_count() const;  // this counter's only
+  std::string last_reason() const;     // "kind: detail" of the last drop, or the guards' last
+  std::map<std::string, uint64_t> by_kind() const;
 
  private:
   std::string service_;

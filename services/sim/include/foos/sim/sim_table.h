@@ -64,7 +64,7 @@ class SimTable {
 
   // Input that is not obeyed goes here with its reason; notable events (a new agent, a
   // reset) as log lines. Both may be left empty.
-  std::function<void(const std::string& reason)> on_drop;
+  std::function<void(const char* kind, const std::string& detail)> on_drop;
   std::function<void(const std::string& line)> on_log;
 
   // A side's motor commands (table frame, by role) answering `tick`: the side's control
@@ -107,7 +107,7 @@ class SimTable {
   const vision::SimCamera* camera() const { return camera_ ? &*camera_ : nullptr; }
 
  private:
-  void drop(const std::string& reason) const;
+  void drop(const char* kind, const std::string& detail) const;
   void log(const std::string& line) const;
   void reset_to(const ControlMessage& c);
   void capture();

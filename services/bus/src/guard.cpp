@@ -1,0 +1,120 @@
+#include "foos/bus/guard.h"
+
+#include <chrono>
+#include <iostream>
+
+namespace foos::bus {
+
+namespace {
+
+// The process's counts, by topic, and the rate limit of the log lines, by topic and kind.
+struct Ledger {
+  std::mutex mutex;
+  std::map<std::string, GuardCounts> topics;
+  std::map<std::pair<std::string, std::string>, std::chrono::steady_clock::time_point> logged;
+  uint64_t dropped = 0;
+  std::string last;
+};
+
+Ledger& ledger() {
+  static Ledger* l = new Ledger;  // never destroyed: receive threads may outlive static exit
+  return *l;
+}
+
+}  // namespace
+
+uint64_t GuardCounts::dropped_total() const {
+  uint64_t n = 0;
+  for (const auto& [kind, count] : dropped) n += count;
+  return n;
+}
+
+std::vector<GuardCounts> guard_counts() {
+  Ledger& l = ledger();
+  std::lock_guard lock(l.mutex);
+  std::vector<GuardCounts> out;
+  for (const auto& [topic, counts] : l.topics) out.push_back(counts);
+  return out;
+}
+
+uint64_t guard_dropped_total() {
+  Ledger& l = ledger();
+  std::lock_guard lock(l.mutex);
+  return l.dropped;
+}
+
+std::string guard_last_drop() {
+  Ledger& l = ledger();
+  std::lock_guard lock(l.mutex);
+  return l.last;
+}
+
+GuardFilter::GuardFilter(std::string topic) : topic_(std::move(topic)) {
+  Ledger& l = ledger();
+  std::lock_guard lock(l.mutex);
+  l.topics[topic_].topic = topic_;
+}
+
+bool GuardFilter::evaluate(const SerializedPayload& payload, const FilterSampleInfo&,
+                           const GUID_t&) const {
+  const Verdict v = judge(payload);
+  Ledger& l = ledger();
+  std::lock_guard lock(l.mutex);
+  GuardCounts& c = l.topics[topic_];
+  switch (v.fate) {
+    case Verdict::Fate::Accept:
+      ++c.accepted;
+      return true;
+    case Verdict::Fate::Foreign:
+      ++c.foreign;
+      return false;
+    case Verdict::Fate::Drop:
+      break;
+  }
+  const uint64_t n = ++c.dropped[v.kind];
+  ++l.dropped;
+  l.last = topic_ + ": " + v.kind + (v.detail.empty() ? "" : ": " + v.detail);
+  const auto now = std::chrono::steady_clock::now();
+  auto& last = l.logged[{topic_, v.kind}];
+  if (n == 1 || now - last >= std::chrono::seconds(1)) {
+    last = now;
+    std::cerr << program_invocation_short_name << ": dropped a sample on " << l.last << " (" << n
+              << " of this kind so far)" << std::endl;
+  }
+  return false;
+}
+
+std::string GuardFactory::add(GuardFilter* filter) {
+  std::lock_guard lock(mutex_);
+  const std::string id = "foos_guard_" + std::to_string(next_++);
+  filters_[id] = filter;
+  return id;
+}
+
+void GuardFactory::remove(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  filters_.erase(id);
+}
+
+eprosima::fastrtps::types::ReturnCode_t GuardFactory::create_content_filter(
+    const char*, const char*, const dds::TopicDataType*, const char* filter_expression,
+    const ParameterSeq&, dds::IContentFilter*& filter_instance) {
+  // nullptr: only the parameters change (ours have none); the filter stays.
+  if (filter_expression == nullptr)
+    return filter_instance ? eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK
+                           : eprosima::fastrtps::types::ReturnCode_t::RETCODE_BAD_PARAMETER;
+  std::lock_guard lock(mutex_);
+  const auto it = filters_.find(filter_expression);
+  // Another process's reader's guard (writer-side filtering, which the bus's writers do not
+  // do): not ours to evaluate.
+  if (it == filters_.end()) return eprosima::fastrtps::types::ReturnCode_t::RETCODE_BAD_PARAMETER;
+  filter_instance = it->second;
+  return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+}
+
+eprosima::fastrtps::types::ReturnCode_t GuardFactory::delete_content_filter(const char*,
+                                                                            dds::IContentFilter*) {
+  return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;  // the reader owns its filter
+}
+
+}  // namespace foos::bus
