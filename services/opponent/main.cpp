@@ -13,6 +13,7 @@
 #include "foos/learning/policy_player.h"
 #include "foos/service/announcer.h"
 #include "foos/service/convert.h"
+#include "foos/service/heartbeat.h"
 #include "foos/service/player_input.h"
 #include "foos/service/service.h"
 
@@ -78,7 +79,9 @@ class Opponent {
       if (announcer.due(control_writer_.matched())) announce();
       std::lock_guard lock(mutex_);
       input_.poll(std::chrono::steady_clock::now());
+      heartbeat_.beat(last_time_s_, drops_);
     }
+    heartbeat_.beat(last_time_s_, drops_, 0, /*now=*/true);
     msg::SimControl bye = registration();
     bye.kind(static_cast<uint8_t>(lockstep::Kind::Unregister));
     control_writer_.write(bye);
@@ -92,6 +95,8 @@ class Opponent {
  private:
   // mutex_ held.
   void decide(const msg::TableState& m) {
+    drops_.received();
+    last_time_s_ = m.time_s();
     control::PlayerView view = service::view_of(m, side_);
     input_.use_ball(view, input_.seen_ball(), side_);
     const auto commands = player_->decide(view);
@@ -119,6 +124,9 @@ class Opponent {
   bus::Participant participant_;
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> command_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
+  service::DropCounter drops_{name_};
+  service::DiagnosticsHeartbeat heartbeat_{participant_, o_.common.table_id, name_};
+  double last_time_s_ = 0;  // mutex_
   std::mutex mutex_;
   uint64_t decisions_ = 0;
   // Last: no callback runs before the rest exists or after it is gone.

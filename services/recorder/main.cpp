@@ -26,6 +26,7 @@
 
 #include "foos/bus/bus.h"
 #include "foos/recording/recording.h"
+#include "foos/service/heartbeat.h"
 #include "foos/service/service.h"
 #include "foos/service/validate.h"
 
@@ -106,7 +107,9 @@ class Recorder {
       record_batch();
       writer_.flush_if_due();
       log_matches();
+      heartbeat_.beat(0, drops_);
     }
+    heartbeat_.beat(0, drops_, 0, /*now=*/true);
     // The cluster stops every process at once: samples its writers sent just before their
     // end may still be on their way. Keep listening until 200 ms pass without one (2 s at most).
     const auto stop_at = Clock::now();
@@ -240,6 +243,7 @@ class Recorder {
   std::array<uint64_t, kTopics> counts_{};
   bus::Participant participant_;
   service::DropCounter drops_;
+  service::DiagnosticsHeartbeat heartbeat_{participant_, o_.common.table_id, kName};
   bus::Mailbox<Received> inbox_;
   std::vector<Received> batch_;  // used by the main thread only
   // Readers of different types; shared_ptr<void> keeps each one's own deleter. Declared after

@@ -15,6 +15,7 @@
 #include "foos/referee/referee.h"
 #include "foos/service/announcer.h"
 #include "foos/service/convert.h"
+#include "foos/service/heartbeat.h"
 #include "foos/service/service.h"
 #include "foos/service/validate.h"
 #include "foos/sim2d/match.h"
@@ -117,7 +118,9 @@ class RefereeService {
     while (!ended_ && !bus::Shutdown::requested()) {
       if (announcer.due(control_writer_.matched())) register_with_sim();
       ended_cv_.wait_for(lock, std::chrono::milliseconds(200));
+      heartbeat_.beat(last_time_s_, drops_);
     }
+    heartbeat_.beat(last_time_s_, drops_, 0, /*now=*/true);
     if (!ended_) return 0;
     // Still registered: in lockstep the table holds at the next decision tick, which no referee
     // answers, until the cluster stops it (foos up stops every process once this one ends), so
@@ -154,6 +157,7 @@ class RefereeService {
   void on_state(const msg::TableState& m) {
     if (ended_) return;
     drops_.received();
+    last_time_s_ = m.time_s();
     const referee::Decision d =
         referee_.on_state(m.tick(), service::from_msg(model_, m), service::events_of(m));
     if (d.decided) {
@@ -220,6 +224,8 @@ class RefereeService {
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> control_writer_;
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> ack_writer_;
   service::DropCounter drops_{kName};
+  service::DiagnosticsHeartbeat heartbeat_{participant_, o_.common.table_id, kName};
+  double last_time_s_ = 0;  // mutex_
   std::mutex mutex_;
   std::condition_variable ended_cv_;
   // Last: no callback runs before the rest exists or after it is gone.
