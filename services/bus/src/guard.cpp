@@ -7,10 +7,17 @@ namespace foos::bus {
 
 namespace {
 
+// One topic's counts in the process: the accepted and foreign counts are atomics (the path of
+// every good sample takes no lock), the drops under the ledger's mutex.
+struct Entry {
+  std::atomic<uint64_t> accepted{0}, foreign{0};
+  std::map<std::string, uint64_t> dropped;
+};
+
 // The process's counts, by topic, and the rate limit of the log lines, by topic and kind.
 struct Ledger {
   std::mutex mutex;
-  std::map<std::string, GuardCounts> topics;
+  std::map<std::string, Entry> topics;  // nodes stay put: filters keep pointers to them
   std::map<std::pair<std::string, std::string>, std::chrono::steady_clock::time_point> logged;
   uint64_t dropped = 0;
   std::string last;
@@ -33,7 +40,14 @@ std::vector<GuardCounts> guard_counts() {
   Ledger& l = ledger();
   std::lock_guard lock(l.mutex);
   std::vector<GuardCounts> out;
-  for (const auto& [topic, counts] : l.topics) out.push_back(counts);
+  for (const auto& [topic, e] : l.topics) {
+    GuardCounts c;
+    c.topic = topic;
+    c.accepted = e.accepted.load(std::memory_order_relaxed);
+    c.foreign = e.foreign.load(std::memory_order_relaxed);
+    c.dropped = e.dropped;
+    out.push_back(std::move(c));
+  }
   return out;
 }
 
@@ -52,34 +66,34 @@ std::string guard_last_drop() {
 GuardFilter::GuardFilter(std::string topic) : topic_(std::move(topic)) {
   Ledger& l = ledger();
   std::lock_guard lock(l.mutex);
-  l.topics[topic_].topic = topic_;
+  entry_ = &l.topics[topic_];
 }
 
 bool GuardFilter::evaluate(const SerializedPayload& payload, const FilterSampleInfo&,
                            const GUID_t&) const {
   const Verdict v = judge(payload);
-  Ledger& l = ledger();
-  std::lock_guard lock(l.mutex);
-  GuardCounts& c = l.topics[topic_];
+  Entry& e = *static_cast<Entry*>(entry_);
   switch (v.fate) {
     case Verdict::Fate::Accept:
-      ++c.accepted;
+      e.accepted.fetch_add(1, std::memory_order_relaxed);
       return true;
     case Verdict::Fate::Foreign:
-      ++c.foreign;
+      e.foreign.fetch_add(1, std::memory_order_relaxed);
       return false;
     case Verdict::Fate::Drop:
       break;
   }
-  const uint64_t n = ++c.dropped[v.kind];
+  Ledger& l = ledger();
+  std::lock_guard lock(l.mutex);
+  const uint64_t n = ++e.dropped[v.kind];
   ++l.dropped;
   l.last = topic_ + ": " + v.kind + (v.detail.empty() ? "" : ": " + v.detail);
   const auto now = std::chrono::steady_clock::now();
   auto& last = l.logged[{topic_, v.kind}];
   if (n == 1 || now - last >= std::chrono::seconds(1)) {
     last = now;
-    std::cerr << program_invocation_short_name << ": dropped a sample on " << l.last << " (" << n
-              << " of this kind so far)" << std::endl;
+    std::cerr << program_invocation_short_name << ": dropped a sample on " << l.last << " ("
+              << n << " of this kind so far)" << std::endl;
   }
   return false;
 }

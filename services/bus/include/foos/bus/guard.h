@@ -85,6 +85,7 @@ class GuardFilter : public dds::IContentFilter {
 
  private:
   std::string topic_;
+  void* entry_ = nullptr;  // the topic's counts in the process's ledger (guard.cpp)
 };
 
 template <class T, class PubSubType>
