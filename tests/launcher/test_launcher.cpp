@@ -189,6 +189,25 @@ TEST_F(LauncherTest, RestartNeverAndOnFailureAfterSuccessAreNotRestarted) {
   EXPECT_EQ(r.exit_code, 1);  // "never" failed
 }
 
+// A process that exits 2 refused its configuration (every service's bad argument or file):
+// restarting cannot help, so the cluster ends at once with that status, naming it, and the
+// other processes are stopped.
+TEST_F(LauncherTest, AConfigurationErrorIsNotRestartedAndEndsTheCluster) {
+  LauncherOptions o = quiet_options();
+  o.backoff = {0.01, 0.02, 10};
+  const auto t0 = Clock::now();
+  Launcher l(cluster_of({sh("bad", "exit 2", RestartPolicy::kAlways),
+                         sh("other", "sleep 30", RestartPolicy::kAlways)}),
+             o);
+  const LaunchResult r = l.run();
+  EXPECT_LT(seconds_since(t0), 5.0);  // not after "other"'s 30 s: the stop ended it
+  EXPECT_EQ(rec.starts("bad").size(), 1u);
+  EXPECT_TRUE(rec.scheduled_delays("bad").empty());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.reason.find("bad refused its configuration (exit 2"), std::string::npos) << r.reason;
+  EXPECT_TRUE(r.processes[1].stopped);
+}
+
 TEST_F(LauncherTest, AlwaysRestartsEvenASuccessfulExit) {
   LauncherOptions o = quiet_options();
   o.backoff = {0.01, 0.02, 10};
@@ -282,8 +301,10 @@ TEST_F(LauncherTest, MainProcessExitEndsTheClusterWithItsStatus) {
 TEST_F(LauncherTest, MainOnFailureIsRestartedAndItsCleanExitEndsTheCluster) {
   const std::string marker = ::testing::TempDir() + "main_crashed_once";
   std::remove(marker.c_str());
-  ProcessSpec main = sh("referee", "if [ -e " + marker + " ]; then sleep 0.1; exit 0; fi; touch " + marker + "; exit 3",
-                        RestartPolicy::kOnFailure);
+  ProcessSpec main =
+      sh("referee",
+         "if [ -e " + marker + " ]; then sleep 0.1; exit 0; fi; touch " + marker + "; exit 3",
+         RestartPolicy::kOnFailure);
   main.main = true;
   const auto t0 = Clock::now();
   Launcher l(cluster_of({sh("server", "sleep 30", RestartPolicy::kAlways), main}), quiet_options());

@@ -138,6 +138,25 @@ cluster:
                 "exit ends the cluster), depends on sim, start delay 1.5 s\n");
 }
 
+// A service given a bad argument exits 2 (a configuration error): the cluster ends with it
+// at once instead of restarting it forever.
+TEST(FoosUp, AServiceWithABadArgumentEndsTheClusterWithItsError) {
+  ScratchDir dir;
+  const std::string file = dir.write("bad-arg.yaml", R"(
+cluster:
+  name: bad-arg
+  processes:
+    - {name: sim, command: ["${FOOS_BIN}/foos-sim", --clock, sundial], restart: always}
+    - {name: other, command: [sleep, "30"], restart: always}
+)");
+  Child up({FOOS_CLI, "up", file}, dir, "up");
+  EXPECT_EQ(up.wait(20), 2) << up.out() << up.err();
+  const std::string all = up.out() + up.err();
+  EXPECT_NE(all.find("--clock: sundial not in {lockstep,realtime}"), std::string::npos) << all;
+  EXPECT_NE(all.find("sim refused its configuration (exit 2"), std::string::npos) << all;
+  EXPECT_EQ(all.find("restart 1"), std::string::npos) << all;
+}
+
 TEST(FoosUp, MalformedClusterIsRefusedWithTheKeyPath) {
   ScratchDir dir;
   const std::string file = dir.write("bad.yaml", R"(

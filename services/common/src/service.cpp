@@ -40,7 +40,10 @@ int run_service(const std::string& name, int argc, char** argv, CLI::App& app,
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version end with 0; a bad argument is a configuration error (2), which the
+    // launcher does not restart (launcher.h).
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
   }
   bus::Shutdown::install();
   try {

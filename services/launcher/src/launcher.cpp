@@ -428,6 +428,13 @@ void Launcher::Impl::on_exit(size_t i, int raw_status, Clock::time_point now) {
   e.run_s = run_s;
   emit(e, now);
   if (stopping) return;
+  if (status.config_error()) {
+    begin_stop(status.shell_code(),
+               p.spec.name + " refused its configuration (" + status.describe() +
+                   "; its output says why): not restarted",
+               now);
+    return;
+  }
   const bool restart = p.spec.restart == RestartPolicy::kAlways ||
                        (p.spec.restart == RestartPolicy::kOnFailure && !status.success());
   const bool exhausted = p.spec.max_restarts >= 0 && p.restarts_in_a_row >= p.spec.max_restarts &&

@@ -22,6 +22,11 @@ struct Backoff {
   double reset_after_s = 10.0;
 };
 
+// The exit status of a process that refused its configuration (a bad argument or file: every
+// service's run_service). Restarting it cannot help: the launcher does not, and ends the
+// cluster with this status and the process's name.
+inline constexpr int kConfigErrorExit = 2;
+
 // How one run of a process ended.
 struct ExitStatus {
   enum class Kind { kNotRun, kExited, kSignaled, kSpawnFailed };
@@ -31,6 +36,7 @@ struct ExitStatus {
   // As a shell reports it: the status, 128 + the signal, 127 for a spawn failure.
   int shell_code() const;
   bool success() const { return kind == Kind::kExited && code == 0; }
+  bool config_error() const { return kind == Kind::kExited && code == kConfigErrorExit; }
 };
 
 // What the launcher does, as it happens (its messages are printed from these).
