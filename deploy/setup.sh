@@ -25,6 +25,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # compose file validation in the tests
   docker-compose
+  # DDS Security's certificates and signed documents (deploy/security/make-certs.sh)
+  openssl
 )
 
 if [[ $install == 1 ]]; then

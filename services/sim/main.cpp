@@ -238,8 +238,11 @@ class Simulator {
   bool wait_for_registrations(std::unique_lock<std::mutex>& lock) {
     const sim::StartConditions wanted{o_.wait_agents, o_.wait_players, o_.wait_readers};
     auto lacking = [&] {
-      return sim::waiting_for(table_.roster(), wanted, state_writer_.matched(),
-                              feedback_writer_.matched());
+      // Readers of this table only (or of every table): another table's on the same domain
+      // are not waited for.
+      return sim::waiting_for(table_.roster(), wanted,
+                              participant_.readers_of(bus::kTableStateTopic, o_.common.table_id),
+                              participant_.readers_of(bus::kRodFeedbackTopic, o_.common.table_id));
     };
     auto said = Clock::now() - std::chrono::seconds(5);
     for (std::string lack = lacking(); !lack.empty(); lack = lacking()) {

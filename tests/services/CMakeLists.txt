@@ -1,10 +1,12 @@
 # Real processes on real DDS, on loopback.
 add_executable(test_services test_sim_control_services.cpp test_dds_profiles.cpp test_convert.cpp
                              test_table_reset.cpp test_announcer.cpp test_gettid_cache.cpp
-                             test_dds_domain.cpp test_validate.cpp test_wire_fuzz.cpp)
+                             test_dds_domain.cpp test_validate.cpp test_wire_fuzz.cpp
+                             test_security.cpp)
 target_link_libraries(test_services PRIVATE foos_service GTest::gtest_main)
 target_include_directories(test_services PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_services PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                                                 FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                  FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml")
 gtest_discover_tests(test_services DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS services)
 

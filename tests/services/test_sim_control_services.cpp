@@ -11,6 +11,7 @@
 #include "child_process.h"
 #include "foos/bus/bus.h"
 #include "foos/service/convert.h"
+#include "foos/service/validate.h"
 
 namespace foos {
 namespace {
@@ -392,6 +393,35 @@ TEST_F(Services, MalformedTableFileIsRefusedAtStartWithTheKeyPath) {
     EXPECT_NE(p.output().find("table.rods[0].travel_m: must be > 0, got -0.1"), std::string::npos)
         << service << ": " << p.output();
   }
+}
+
+}  // namespace
+}  // namespace foos
+
+namespace foos {
+namespace {
+
+// Each guarded reader announces the table it reads: a writer counts its own table's readers
+// (and readers of every table), not another table's (foos-sim's --wait-readers).
+TEST(Discovery, ReadersAreCountedPerTable) {
+  testing::use_private_domain();
+  bus::Participant readers("readers");
+  auto ignore = [](msg::TableState&&) {};
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> a(
+      readers, bus::kTableStateTopic, ignore, false, service::checked<msg::TableState>("t-a"));
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> b1(
+      readers, bus::kTableStateTopic, ignore, false, service::checked<msg::TableState>("t-b"));
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> b2(
+      readers, bus::kTableStateTopic, ignore, false, service::checked<msg::TableState>("t-b"));
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> any(readers, bus::kTableStateTopic,
+                                                              ignore);
+  bus::Participant writer("writer");
+  EXPECT_TRUE(testing::eventually(
+      [&] { return writer.readers_of(bus::kTableStateTopic, "t-b") == 3; }, 10s))
+      << writer.readers_of(bus::kTableStateTopic, "t-b");
+  EXPECT_EQ(writer.readers_of(bus::kTableStateTopic, "t-a"), 2);
+  EXPECT_EQ(writer.readers_of(bus::kTableStateTopic, "t-c"), 1);
+  EXPECT_EQ(writer.readers_of(bus::kRodFeedbackTopic, "t-a"), 0);
 }
 
 }  // namespace

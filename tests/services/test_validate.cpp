@@ -165,12 +165,14 @@ TEST(Validate, CommandsControlsFramesAndEstimates) {
 TEST(Validate, AnotherTablesSampleIsForeignAndAnEmptyTableIdTakesAll) {
   msg::MotorCommand m;
   m.table_id("t2");
-  EXPECT_EQ(checked<msg::MotorCommand>("t1")(m).fate, Verdict::Fate::Foreign);
-  EXPECT_TRUE(checked<msg::MotorCommand>("t2")(m).accepted());
-  EXPECT_TRUE(checked<msg::MotorCommand>("")(m).accepted());
+  auto check = [](const std::string& t) { return checked<msg::MotorCommand>(t).validate; };
+  EXPECT_EQ(check("t1")(m).fate, Verdict::Fate::Foreign);
+  EXPECT_TRUE(check("t2")(m).accepted());
+  EXPECT_TRUE(check("")(m).accepted());
   m.side(9);  // the own table's bad sample is a drop, another's is only foreign
-  EXPECT_EQ(checked<msg::MotorCommand>("t2")(m).fate, Verdict::Fate::Drop);
-  EXPECT_EQ(checked<msg::MotorCommand>("t1")(m).fate, Verdict::Fate::Foreign);
+  EXPECT_EQ(check("t2")(m).fate, Verdict::Fate::Drop);
+  EXPECT_EQ(check("t1")(m).fate, Verdict::Fate::Foreign);
+  EXPECT_EQ(checked<msg::MotorCommand>("t1").table_id, "t1");
 }
 
 // The guard on bytes: a sample as the wire has it, then the same with a boolean byte of 2

@@ -6,8 +6,10 @@
 #include <csignal>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -135,12 +137,77 @@ std::string socket_buffer_warning() {
          " net.core.wmem_max=" + std::to_string(kSocketBufferBytes) + ")";
 }
 
+// The readers the domain's discovery announced, with the table each reads: the parameter of
+// its guard filter (guarded_topic), "" for a reader of every table.
+struct Participant::Discovery : dds::DomainParticipantListener {
+  mutable std::mutex mutex;
+  struct Seen {
+    std::string topic, table;
+  };
+  std::map<eprosima::fastrtps::rtps::GUID_t, Seen> readers;
+
+  void on_subscriber_discovery(dds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERY_STATUS;
+    std::lock_guard lock(mutex);
+    const auto& r = info.info;
+    if (info.status == Status::REMOVED_READER) {
+      readers.erase(r.guid());
+      return;
+    }
+    Seen seen{r.topicName().to_string(), ""};
+    const auto& filter = r.content_filter();
+    if (filter.filter_class_name == kGuardFilterClass && !filter.expression_parameters.empty())
+      seen.table = filter.expression_parameters[0].to_string();
+    readers[r.guid()] = std::move(seen);
+  }
+};
+
+// DDS Security from FOOS_SECURITY_DIR (deploy/security/make-certs.sh): the participant's
+// identity is its name. Unset: unsecured, said once per process on stderr.
+static void secure(dds::DomainParticipantQos& qos, const std::string& name) {
+  const char* dir = std::getenv("FOOS_SECURITY_DIR");
+  if (dir == nullptr || *dir == '\0') {
+    static std::once_flag said;
+    std::call_once(said, [&] {
+      std::cerr << name
+                << ": UNSECURED: any participant on this DDS domain can read and write every "
+                   "topic (set FOOS_SECURITY_DIR to run secured: docs/threat-model.md)"
+                << std::endl;
+    });
+    return;
+  }
+  const std::filesystem::path root = std::filesystem::absolute(dir);
+  const std::filesystem::path mine = root / name;
+  for (const std::filesystem::path& f :
+       {root / "ca.pem", root / "governance.p7s", mine / "cert.pem", mine / "key.pem",
+        mine / "permissions.p7s"})
+    if (!std::filesystem::exists(f))
+      throw std::runtime_error("FOOS_SECURITY_DIR=" + root.string() + ": no " + f.string() +
+                               " for the identity '" + name +
+                               "' (deploy/security/make-certs.sh makes them)");
+  auto& props = qos.properties().properties();
+  auto set = [&](const std::string& k, const std::filesystem::path& v) {
+    props.emplace_back(k, "file://" + v.string());
+  };
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", root / "ca.pem");
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", mine / "cert.pem");
+  set("dds.sec.auth.builtin.PKI-DH.private_key", mine / "key.pem");
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", root / "ca.pem");
+  set("dds.sec.access.builtin.Access-Permissions.governance", root / "governance.p7s");
+  set("dds.sec.access.builtin.Access-Permissions.permissions", mine / "permissions.p7s");
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 Participant::Participant(const std::string& name, const std::string& profile_file) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   int domain = 0;
   if (const char* d = std::getenv("FOOS_DOMAIN")) domain = std::atoi(d);
   dds::DomainParticipantQos qos = base_qos(profile_file);
   qos.name(name);
+  secure(qos, name);
   // A participant killed without a goodbye stays matched until its lease runs out, and a
   // reliable keep-all writer (table_state) keeps every sample it has not acknowledged: with
   // Fast DDS's 20 s lease the dead reader filled the table state's history at lockstep speed and
@@ -158,7 +225,9 @@ Participant::Participant(const std::string& name, const std::string& profile_fil
   if (!(discovery.leaseDuration_announcementperiod < discovery.leaseDuration))
     discovery.leaseDuration_announcementperiod =
         eprosima::fastrtps::Duration_t(discovery.leaseDuration.to_ns() * 1e-9 / 3);
-  participant_ = factory->create_participant(domain, qos);
+  discovery_ = std::make_unique<Discovery>();
+  participant_ =
+      factory->create_participant(domain, qos, discovery_.get(), dds::StatusMask::none());
   if (!participant_)
     throw std::runtime_error("cannot create the DDS participant (domain " + std::to_string(domain) +
                              ")");
@@ -169,12 +238,24 @@ Participant::Participant(const std::string& name, const std::string& profile_fil
     throw std::runtime_error(name + ": cannot register the readers' guard filter");
 }
 
-dds::ContentFilteredTopic* Participant::guarded_topic(dds::Topic* topic, GuardFilter* guard) {
+int Participant::readers_of(const std::string& topic, const std::string& table_id) const {
+  std::lock_guard lock(discovery_->mutex);
+  int n = 0;
+  for (const auto& [guid, seen] : discovery_->readers)
+    n += seen.topic == topic && (seen.table.empty() || seen.table == table_id);
+  return n;
+}
+
+dds::ContentFilteredTopic* Participant::guarded_topic(dds::Topic* topic, GuardFilter* guard,
+                                                      const std::string& table_id) {
   std::lock_guard lock(mutex_);
   const std::string id = guards_.add(guard);
-  // The expression names the reader's guard; the filtered topic's name is this process's own.
+  // The expression names the reader's guard, its parameter the table it reads (announced in
+  // discovery); the filtered topic's name is this process's own.
   dds::ContentFilteredTopic* t = participant_->create_contentfilteredtopic(
-      topic->get_name() + "/" + id, topic, id, {}, kGuardFilterClass);
+      topic->get_name() + "/" + id, topic, id,
+      table_id.empty() ? std::vector<std::string>{} : std::vector<std::string>{table_id},
+      kGuardFilterClass);
   if (!t) {
     guards_.remove(id);
     throw std::runtime_error("cannot create the guarded view of " + topic->get_name());
@@ -194,6 +275,7 @@ void Participant::remove_guarded_topic(dds::ContentFilteredTopic* guarded) {
 
 Participant::~Participant() {
   // Writers and readers are deleted by their owners first; then the rest, in order.
+  participant_->set_listener(nullptr);
   participant_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }

@@ -61,6 +61,7 @@ TopicQos topic_qos(const std::string& topic) {
 // sample at once and keep 5,000.
 constexpr int kKeepAllWriterSamples = 20000;
 constexpr int kKeepAllReaderSamples = 5000;
+constexpr int kMaxInstances = 256;  // per keep-last reader or writer
 
 template <class Q>
 void apply(const TopicQos& t, Q& q, int keep_all_samples) {
@@ -76,6 +77,15 @@ void apply(const TopicQos& t, Q& q, int keep_all_samples) {
   } else {
     q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
     q.history().depth = t.depth;
+    // Instances (a table's agents on sim_control and lockstep_ack, its processes on
+    // diagnostics, its sides on motor_command) chosen, not Fast DDS's default of 10: 12 agent
+    // ids written once on sim_control left a simulator deaf to its own agents. Another table's
+    // samples never take an instance here (the guard refuses them before the history), so
+    // these are one table's: kMaxInstances is far above the 5-9 agents of a match. A
+    // participant writing more ids of the own table still squats them (threat-model.md).
+    q.resource_limits().max_instances = kMaxInstances;
+    q.resource_limits().max_samples_per_instance = t.depth;
+    q.resource_limits().max_samples = kMaxInstances * t.depth;
   }
 }
 

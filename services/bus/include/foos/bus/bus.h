@@ -213,14 +213,23 @@ class Participant {
     if (!t) throw std::runtime_error("cannot create topic " + name);
     return t;
   }
-  // A reader's view of `topic` through `guard` (guard.h), and its removal.
-  dds::ContentFilteredTopic* guarded_topic(dds::Topic* topic, GuardFilter* guard);
+  // A reader's view of `topic` through `guard` (guard.h), announcing the table it reads (its
+  // filter's parameter), and its removal.
+  dds::ContentFilteredTopic* guarded_topic(dds::Topic* topic, GuardFilter* guard,
+                                           const std::string& table_id);
+  // Readers of `topic` in the domain (this participant's too) that read table `table_id`: a
+  // guarded reader of that table, or a reader of every table (no guard's table). Another
+  // table's readers are not counted.
+  int readers_of(const std::string& topic, const std::string& table_id) const;
   void remove_guarded_topic(dds::ContentFilteredTopic* guarded);
 
  private:
   GuardFactory guards_;  // before participant_: it outlives the filtered topics
   std::map<dds::ContentFilteredTopic*, std::string> guard_ids_;
   std::mutex mutex_;
+  // Discovered readers: topic and the table they read ("" any), by GUID.
+  struct Discovery;
+  std::unique_ptr<Discovery> discovery_;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
@@ -255,9 +264,10 @@ bool Writer<T, P>::wait_for_readers(int n, std::chrono::milliseconds timeout) co
 template <class T, class P>
 Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
                      bool keep_all, Check<T> check)
-    : participant_(p), guard_(topic, std::move(check)) {
+    : participant_(p), guard_(topic, check) {
+  const std::string table_id = check.table_id;
   topic_ = p.topic<P>(topic);
-  guarded_ = p.guarded_topic(topic_, &guard_);
+  guarded_ = p.guarded_topic(topic_, &guard_, table_id);
   listener_.on_sample = std::move(on_sample);
   listener_.matched = &matched_;
   reader_ = p.subscriber()->create_datareader(guarded_, reader_qos(topic, keep_all), &listener_);

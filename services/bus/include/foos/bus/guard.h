@@ -54,8 +54,14 @@ struct Verdict {
   bool accepted() const { return fate == Fate::Accept; }
 };
 
+// A reader's check: the table it reads (announced with the reader in discovery, so that a
+// writer can count its own table's readers: Participant::readers_of; empty: any table) and the
+// validation of a sample (none: every well-formed sample).
 template <class T>
-using Check = std::function<Verdict(const T&)>;
+struct Check {
+  std::string table_id;
+  std::function<Verdict(const T&)> validate;
+};
 
 // The reason kind of a sample whose bytes do not deserialize as the topic's type.
 inline constexpr const char* kMalformed = "malformed";
@@ -108,7 +114,7 @@ class TypedGuard : public GuardFilter {
     } catch (...) {
       return Verdict::drop(kMalformed, std::to_string(payload.length) + " bytes");
     }
-    return check_ ? check_(sample) : Verdict::accept();
+    return check_.validate ? check_.validate(sample) : Verdict::accept();
   }
 
  private:

@@ -43,10 +43,10 @@ bus::Verdict validate(const msg::Diagnostics& m);
 // A reader's check: samples of `table_id` (any table when empty) that validate.
 template <class T>
 bus::Check<T> checked(const std::string& table_id) {
-  return [table_id](const T& m) {
-    if (!table_id.empty() && m.table_id() != table_id) return bus::Verdict::foreign();
-    return validate(m);
-  };
+  return {table_id, [table_id](const T& m) {
+            if (!table_id.empty() && m.table_id() != table_id) return bus::Verdict::foreign();
+            return validate(m);
+          }};
 }
 
 }  // namespace foos::service

@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# Makes what a secured Foos domain needs (DDS Security: builtin PKI-DH authentication,
+# Access-Permissions and AES-GCM-GMAC), with Debian's openssl:
+#   OUT/ca.pem, ca.key          one CA for identities and permissions (ECDSA P-256)
+#   OUT/governance.p7s          the domain's rules, signed by the CA
+#   OUT/<identity>/cert.pem, key.pem, permissions.p7s
+#                               per service: its certificate (subject CN=<identity>) and what it
+#                               may publish and subscribe, signed by the CA
+# A process finds its files by its participant name (foos-sim, foos-control.home, ...) under
+# FOOS_SECURITY_DIR (services/bus: bus.cpp). Who may write what: docs/threat-model.md.
+# Usage: make-certs.sh OUT_DIR [DOMAIN_MAX]   (idempotent: an existing CA is kept)
+set -euo pipefail
+out=${1:?usage: make-certs.sh OUT_DIR [DOMAIN_MAX]}
+domain_max=${2:-232}
+mkdir -p "$out"
+cd "$out"
+days=3650
+subject_base="/C=XX/O=Foos"
+
+if [[ ! -f ca.key ]]; then
+  openssl ecparam -name prime256v1 -genkey -noout -out ca.key 2>/dev/null
+  openssl req -x509 -new -key ca.key -out ca.pem -days $days -subj "$subject_base/CN=Foos CA" \
+    -addext "basicConstraints=critical,CA:TRUE" 2>/dev/null
+fi
+
+topic() { printf '        <topic>%s</topic>\n' "$@"; }
+
+all="foos/table_state foos/rod_feedback foos/ball foos/camera_frame foos/home/rod_command"
+all+=" foos/away/rod_command foos/motor_command foos/match foos/sim_control foos/lockstep_ack"
+all+=" foos/diagnostics"
+# identity | topics it publishes | topics it subscribes (space-separated; "*" = every topic:
+# a permission's topic pattern does not match across a "/")
+identities=(
+  "foos-sim|foos/table_state foos/rod_feedback foos/camera_frame foos/diagnostics|foos/motor_command foos/sim_control foos/lockstep_ack"
+  "foos-control.home|foos/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/home/rod_command foos/sim_control"
+  "foos-control.away|foos/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/away/rod_command foos/sim_control"
+  "foos-opponent.home|foos/home/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
+  "foos-opponent.away|foos/away/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
+  "foos-agent.home|foos/home/rod_command foos/sim_control foos/lockstep_ack foos/diagnostics|foos/table_state foos/ball"
+  "foos-agent.away|foos/away/rod_command foos/sim_control foos/lockstep_ack foos/diagnostics|foos/table_state foos/ball"
+  "foos-starkick|foos/home/rod_command foos/sim_control foos/lockstep_ack foos/diagnostics|foos/table_state foos/ball"
+  "foos-referee|foos/match foos/sim_control foos/lockstep_ack foos/diagnostics|foos/table_state foos/match"
+  "foos-vision|foos/ball foos/sim_control foos/lockstep_ack foos/diagnostics|foos/camera_frame"
+  "foos-recorder|foos/diagnostics|*"
+  "foos-replay|*|foos/diagnostics"
+  "foos-observer|foos/diagnostics|*"
+)
+
+grants=""
+for entry in "${identities[@]}"; do
+  IFS='|' read -r name pubs subs <<<"$entry"
+  [[ $pubs == "*" ]] && pubs=$all
+  [[ $subs == "*" ]] && subs=$all
+  mkdir -p "$name"
+  if [[ ! -f "$name/cert.pem" ]]; then
+    openssl ecparam -name prime256v1 -genkey -noout -out "$name/key.pem" 2>/dev/null
+    openssl req -new -key "$name/key.pem" -out "$name/req.csr" -subj "$subject_base/CN=$name" 2>/dev/null
+    openssl x509 -req -in "$name/req.csr" -CA ca.pem -CAkey ca.key -CAcreateserial \
+      -out "$name/cert.pem" -days $days 2>/dev/null
+    rm -f "$name/req.csr"
+  fi
+  # shellcheck disable=SC2086
+  grant="    <grant name=\"$name\">
+      <subject_name>CN=$name,O=Foos,C=XX</subject_name>
+      <validity><not_before>2020-01-01T00:00:00</not_before><not_after>2099-12-31T23:59:59</not_after></validity>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>$domain_max</max></id_range></domains>
+        <publish><topics>
+$(topic $pubs)
+        </topics></publish>
+        <subscribe><topics>
+$(topic $subs)
+        </topics></subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>"
+  cat >"$name/permissions.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance">
+  <permissions>
+$grant
+  </permissions>
+</dds>
+XML
+  openssl smime -sign -in "$name/permissions.xml" -text -out "$name/permissions.p7s" \
+    -signer ca.pem -inkey ca.key 2>/dev/null
+done
+
+# Every topic: only authenticated participants join, reads and writes are checked against the
+# permissions, and every sample and its metadata are signed (AES-GMAC), not encrypted.
+cat >governance.xml <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id_range><min>0</min><max>$domain_max</max></id_range></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>SIGN</discovery_protection_kind>
+      <liveliness_protection_kind>SIGN</liveliness_protection_kind>
+      <rtps_protection_kind>NONE</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>false</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>SIGN</metadata_protection_kind>
+          <data_protection_kind>SIGN</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+XML
+openssl smime -sign -in governance.xml -text -out governance.p7s -signer ca.pem -inkey ca.key 2>/dev/null
+echo "security files for ${#identities[@]} identities in $out"

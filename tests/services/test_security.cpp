@@ -1,0 +1,96 @@
+// DDS Security (deploy/security/make-certs.sh, FOOS_SECURITY_DIR): authenticated services
+// match and talk; a participant without a certificate is never matched by them and reads
+// nothing; a service's certificate does not let it write what its permissions do not grant
+// (the away control's identity cannot write home's rod commands).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "child_process.h"
+#include "foos/bus/bus.h"
+#include "foos/service/convert.h"
+
+namespace foos {
+namespace {
+
+using namespace std::chrono_literals;
+
+class Security : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = ::testing::TempDir() + "foos-security-" + std::to_string(::getpid());
+    const std::string cmd = std::string(FOOS_SOURCE_DIR) + "/deploy/security/make-certs.sh " +
+                            dir_ + " > /dev/null 2>&1";
+    ok_ = std::system(cmd.c_str()) == 0;
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
+  void SetUp() override {
+    ASSERT_TRUE(ok_) << "make-certs.sh failed";
+    testing::use_private_domain();
+  }
+  // A participant with the identity `name`, or without any (unsecured) when name is "".
+  static std::unique_ptr<bus::Participant> participant(const std::string& name,
+                                                       const std::string& unsecured_name = "") {
+    if (name.empty()) {
+      ::unsetenv("FOOS_SECURITY_DIR");
+      return std::make_unique<bus::Participant>(unsecured_name);
+    }
+    ::setenv("FOOS_SECURITY_DIR", dir_.c_str(), 1);
+    auto p = std::make_unique<bus::Participant>(name);
+    ::unsetenv("FOOS_SECURITY_DIR");
+    return p;
+  }
+  static inline std::string dir_;
+  static inline bool ok_ = false;
+};
+
+TEST_F(Security, AuthenticatedServicesTalkAndAParticipantWithoutACertificateHearsNothing) {
+  auto sim = participant("foos-sim");
+  auto referee = participant("foos-referee");
+  auto outsider = participant("", "outsider");
+  bus::Writer<msg::TableState, msg::TableStatePubSubType> states(*sim, bus::kTableStateTopic);
+  std::atomic<int> refereed{0}, overheard{0};
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> ref_reader(
+      *referee, bus::kTableStateTopic, [&](msg::TableState&&) { ++refereed; });
+  bus::Reader<msg::TableState, msg::TableStatePubSubType> spy(
+      *outsider, bus::kTableStateTopic, [&](msg::TableState&&) { ++overheard; });
+  ASSERT_TRUE(states.wait_for_readers(1, 20000ms));
+  msg::TableState m;
+  m.table_id("t");
+  // Until the referee has 50 states: by then the outsider would have had them too.
+  for (uint64_t tick = 0; refereed < 50 && tick < 100000; tick += 2) {
+    m.tick(tick);
+    states.write(m);
+    std::this_thread::sleep_for(1ms);
+  }
+  EXPECT_GE(refereed.load(), 50);
+  EXPECT_EQ(overheard.load(), 0);
+  EXPECT_EQ(states.matched(), 1);  // the referee only
+  EXPECT_EQ(spy.matched(), 0);
+}
+
+TEST_F(Security, AnIdentityWritesOnlyWhatItsPermissionsGrant) {
+  auto away = participant("foos-control.away");
+  // Its own side's motor commands and registrations: granted.
+  EXPECT_NO_THROW(
+      (bus::Writer<msg::SimControl, msg::SimControlPubSubType>(*away, bus::kSimControlTopic)));
+  // The home side's rod commands, the table state: refused when the writer is created.
+  EXPECT_THROW(
+      (bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType>(*away, bus::rod_command_topic(0))),
+      std::runtime_error);
+  EXPECT_THROW(
+      (bus::Writer<msg::TableState, msg::TableStatePubSubType>(*away, bus::kTableStateTopic)),
+      std::runtime_error);
+  // An identity with no files is refused at start, naming what is missing.
+  ::setenv("FOOS_SECURITY_DIR", dir_.c_str(), 1);
+  try {
+    bus::Participant nobody("foos-nobody");
+    ADD_FAILURE() << "a participant without an identity was created";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("foos-nobody/cert.pem"), std::string::npos) << e.what();
+  }
+  ::unsetenv("FOOS_SECURITY_DIR");
+}
+
+}  // namespace
+}  // namespace foos
