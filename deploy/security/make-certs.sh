@@ -26,14 +26,15 @@ fi
 topic() { printf '        <topic>%s</topic>\n' "$@"; }
 
 all="foos/table_state foos/rod_feedback foos/ball foos/camera_frame foos/home/rod_command"
-all+=" foos/away/rod_command foos/motor_command foos/match foos/sim_control foos/lockstep_ack"
+all+=" foos/away/rod_command foos/home/motor_command foos/away/motor_command foos/match"
+all+=" foos/sim_control foos/lockstep_ack"
 all+=" foos/diagnostics"
 # identity | topics it publishes | topics it subscribes (space-separated; "*" = every topic:
 # a permission's topic pattern does not match across a "/")
 identities=(
-  "foos-sim|foos/table_state foos/rod_feedback foos/camera_frame foos/diagnostics|foos/motor_command foos/sim_control foos/lockstep_ack"
-  "foos-control.home|foos/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/home/rod_command foos/sim_control"
-  "foos-control.away|foos/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/away/rod_command foos/sim_control"
+  "foos-sim|foos/table_state foos/rod_feedback foos/camera_frame foos/diagnostics|foos/home/motor_command foos/away/motor_command foos/sim_control foos/lockstep_ack"
+  "foos-control.home|foos/home/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/home/rod_command foos/sim_control"
+  "foos-control.away|foos/away/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/away/rod_command foos/sim_control"
   "foos-opponent.home|foos/home/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
   "foos-opponent.away|foos/away/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
   "foos-agent.home|foos/home/rod_command foos/sim_control foos/lockstep_ack foos/diagnostics|foos/table_state foos/ball"

@@ -36,7 +36,7 @@ class ControlService {
         control_(control::SideController(model_, side_, load_config(o.control_file)),
                  o.player_timeout_s),
         participant_(name_, o.common.dds_profile),
-        motor_writer_(participant_, bus::kMotorCommandTopic),
+        motor_writer_(participant_, bus::motor_command_topic(side_)),
         control_writer_(participant_, bus::kSimControlTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         drops_(name_) {

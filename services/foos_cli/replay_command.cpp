@@ -69,7 +69,7 @@ std::unique_ptr<TopicWriter> make_writer(bus::Participant& p, const std::string&
     return std::make_unique<TypedWriter<BallEstimate, BallEstimatePubSubType>>(p, topic);
   if (topic == bus::rod_command_topic(0) || topic == bus::rod_command_topic(1))
     return std::make_unique<TypedWriter<RodCommands, RodCommandsPubSubType>>(p, topic);
-  if (topic == bus::kMotorCommandTopic)
+  if (topic == bus::motor_command_topic(0) || topic == bus::motor_command_topic(1))
     return std::make_unique<TypedWriter<MotorCommand, MotorCommandPubSubType>>(p, topic);
   if (topic == bus::kMatchTopic)
     return std::make_unique<TypedWriter<MatchState, MatchStatePubSubType>>(p, topic);

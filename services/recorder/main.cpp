@@ -48,12 +48,12 @@ struct Options {
 
 // Every topic of idl/foos.idl but camera_frame: frames are large, best effort, and the vision
 // output they lead to (foos/ball) is recorded.
-constexpr size_t kTopics = 10;
+constexpr size_t kTopics = 11;
 std::array<std::string, kTopics> recorded_topics() {
-  return {bus::kTableStateTopic,     bus::kRodFeedbackTopic,    bus::kBallTopic,
-          bus::rod_command_topic(0), bus::rod_command_topic(1), bus::kMotorCommandTopic,
-          bus::kMatchTopic,          bus::kSimControlTopic,     bus::kLockstepAckTopic,
-          bus::kDiagnosticsTopic};
+  return {bus::kTableStateTopic,       bus::kRodFeedbackTopic,    bus::kBallTopic,
+          bus::rod_command_topic(0),   bus::rod_command_topic(1), bus::motor_command_topic(0),
+          bus::motor_command_topic(1), bus::kMatchTopic,          bus::kSimControlTopic,
+          bus::kLockstepAckTopic,      bus::kDiagnosticsTopic};
 }
 
 std::string read_text(const std::string& path) {
@@ -92,11 +92,12 @@ class Recorder {
     subscribe<msg::RodCommands, msg::RodCommandsPubSubType>(3);
     subscribe<msg::RodCommands, msg::RodCommandsPubSubType>(4);
     subscribe<msg::MotorCommand, msg::MotorCommandPubSubType>(5);
-    subscribe<msg::MatchState, msg::MatchStatePubSubType>(6);
-    subscribe<msg::SimControl, msg::SimControlPubSubType>(7);
+    subscribe<msg::MotorCommand, msg::MotorCommandPubSubType>(6);
+    subscribe<msg::MatchState, msg::MatchStatePubSubType>(7);
     subscribe<msg::SimControl, msg::SimControlPubSubType>(8);
-    subscribe<msg::Diagnostics, msg::DiagnosticsPubSubType>(9);
-    static_assert(kTopics == 10);
+    subscribe<msg::SimControl, msg::SimControlPubSubType>(9);
+    subscribe<msg::Diagnostics, msg::DiagnosticsPubSubType>(10);
+    static_assert(kTopics == 11);
   }
 
   int run() {
@@ -145,8 +146,9 @@ class Recorder {
         recording::type_name<msg::TableState>(),   recording::type_name<msg::RodFeedback>(),
         recording::type_name<msg::BallEstimate>(), recording::type_name<msg::RodCommands>(),
         recording::type_name<msg::RodCommands>(),  recording::type_name<msg::MotorCommand>(),
-        recording::type_name<msg::MatchState>(),   recording::type_name<msg::SimControl>(),
-        recording::type_name<msg::SimControl>(),   recording::type_name<msg::Diagnostics>()};
+        recording::type_name<msg::MotorCommand>(), recording::type_name<msg::MatchState>(),
+        recording::type_name<msg::SimControl>(),   recording::type_name<msg::SimControl>(),
+        recording::type_name<msg::Diagnostics>()};
     for (size_t i = 0; i < kTopics; ++i) h.topics.push_back({topics_[i], types[i]});
     return h;
   }

@@ -103,9 +103,7 @@ class Simulator {
         // Inputs are handled on the readers' threads, under mutex_, the moment they arrive; in
         // lockstep the last answer of a tick steps it and publishes the next right there (each
         // hand-off to another thread costs tens of microseconds here, on the critical path).
-        motor_reader_(
-            participant_, bus::kMotorCommandTopic, [this](msg::MotorCommand&& m) { on_motor(m); },
-            false, service::checked<msg::MotorCommand>(o.common.table_id)),
+        motor_readers_{motor_reader(0), motor_reader(1)},
         control_reader_(
             participant_, bus::kSimControlTopic,
             [this](msg::SimControl&& m) { on_control(m, sim::SimTable::Via::SimControl); }, false,
@@ -278,7 +276,24 @@ class Simulator {
   std::mutex mutex_;
   std::condition_variable wake_;
   // Last: no callback runs before the rest exists or after it is gone.
-  bus::Reader<msg::MotorCommand, msg::MotorCommandPubSubType> motor_reader_;
+  // One a side: a side's topic carries only that side's commands (its permissions let only
+  // that side's control write it), and a sample naming the other side is refused.
+  using MotorReader = bus::Reader<msg::MotorCommand, msg::MotorCommandPubSubType>;
+  std::unique_ptr<MotorReader> motor_reader(int side) {
+    bus::Check<msg::MotorCommand> check = service::checked<msg::MotorCommand>(o_.common.table_id);
+    check.validate = [side, v = check.validate](const msg::MotorCommand& m) {
+      const bus::Verdict verdict = v(m);
+      if (verdict.accepted() && m.side() != side)
+        return bus::Verdict::drop(service::kInconsistent, "motor_command of side " +
+                                                              std::to_string(m.side()) + " on " +
+                                                              bus::motor_command_topic(side));
+      return verdict;
+    };
+    return std::make_unique<MotorReader>(
+        participant_, bus::motor_command_topic(side),
+        [this](msg::MotorCommand&& m) { on_motor(m); }, false, check);
+  }
+  std::array<std::unique_ptr<MotorReader>, 2> motor_readers_;
   bus::Reader<msg::SimControl, msg::SimControlPubSubType> control_reader_;
   bus::Reader<msg::SimControl, msg::SimControlPubSubType> ack_reader_;
 };

@@ -220,11 +220,14 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   auto home = control("home");
   auto away = control("away");
   const auto heard_by = Clock::now() + std::chrono::seconds(10);
-  while (recorder1->output().find("foos/motor_command: 2 writer(s)") == std::string::npos &&
-         Clock::now() < heard_by)
+  auto heard = [&] {
+    const std::string out = recorder1->output();
+    return out.find("foos/home/motor_command: 1 writer(s)") != std::string::npos &&
+           out.find("foos/away/motor_command: 1 writer(s)") != std::string::npos;
+  };
+  while (!heard() && Clock::now() < heard_by)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_NE(recorder1->output().find("foos/motor_command: 2 writer(s)"), std::string::npos)
-      << recorder1->output();
+  ASSERT_TRUE(heard()) << recorder1->output();
   auto sim = spawn("sim", {"foos-sim", "--table-id", table_id_, "--duration-s", "2", "--serve",
                            "--wait-agents", "2", "--wait-readers", "1"});
   ASSERT_TRUE(wait_for_matches(*recorder1)) << recorder1->output();
@@ -262,13 +265,14 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   ASSERT_EQ(r.table_state_ticks.size(), static_cast<size_t>(states));
   for (int k = 0; k < states; ++k)
     ASSERT_EQ(r.table_state_ticks[k], static_cast<uint64_t>(k * state_ticks));
-  EXPECT_GT(r.per_topic["foos/motor_command"], 0u);
+  EXPECT_GT(r.per_topic["foos/home/motor_command"], 0u);
+  EXPECT_GT(r.per_topic["foos/away/motor_command"], 0u);
   for (const auto& [topic, n] : r.per_topic)
     std::printf("recorded %s: %llu\n", topic.c_str(), static_cast<unsigned long long>(n));
   {
     recording::RecordingReader header(rec.string());
     EXPECT_EQ(header.header().table_id, table_id_);
-    EXPECT_EQ(header.header().topics.size(), 10u);
+    EXPECT_EQ(header.header().topics.size(), 11u);
     EXPECT_TRUE(header.header().table_config_yaml.empty());
     EXPECT_TRUE(header.same_idl());
     EXPECT_TRUE(header.has_index());
@@ -310,7 +314,7 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   Recorded r2 = read_recording(rec2);
   EXPECT_EQ(r2.table_state_ticks, r.table_state_ticks) << replay->output();
   EXPECT_EQ(r2.per_topic["foos/rod_feedback"], static_cast<uint64_t>(ticks));
-  EXPECT_EQ(r2.per_topic.count("foos/motor_command"), 0u);  // not chosen
+  EXPECT_EQ(r2.per_topic.count("foos/home/motor_command"), 0u);  // not chosen
 
   // foos recording info reads every chunk of it; then one flipped byte in a chunk: info,
   // render and replay say where (the chunk's offset) and exit 1.

@@ -65,8 +65,8 @@ TEST_F(Match, LockstepMatchEndsWithGoalsAndTheRecordingHoldsEverySample) {
       {"foos/rod_feedback", ticks},
       {"foos/home/rod_command", number_after(log, "foos-opponent.home: stopped after ")},
       {"foos/away/rod_command", number_after(log, "foos-opponent.away: stopped after ")},
-      {"foos/motor_command", number_after(log, "foos-control.home: stopped; published ") +
-                                 number_after(log, "foos-control.away: stopped; published ")},
+      {"foos/home/motor_command", number_after(log, "foos-control.home: stopped; published ")},
+      {"foos/away/motor_command", number_after(log, "foos-control.away: stopped; published ")},
       {"foos/match", number_after(log, "foos-referee: published ")},
   };
   std::map<std::string, long long> recorded;

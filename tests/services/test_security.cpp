@@ -71,10 +71,16 @@ TEST_F(Security, AuthenticatedServicesTalkAndAParticipantWithoutACertificateHear
 
 TEST_F(Security, AnIdentityWritesOnlyWhatItsPermissionsGrant) {
   auto away = participant("foos-control.away");
-  // Its own side's motor commands and registrations: granted.
+  // Its registrations and its own side's motor commands: granted.
   EXPECT_NO_THROW(
       (bus::Writer<msg::SimControl, msg::SimControlPubSubType>(*away, bus::kSimControlTopic)));
-  // The home side's rod commands, the table state: refused when the writer is created.
+  EXPECT_NO_THROW((bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType>(
+      *away, bus::motor_command_topic(1))));
+  // The home side's motor and rod commands, the table state: refused when the writer is
+  // created.
+  EXPECT_THROW((bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType>(
+                   *away, bus::motor_command_topic(0))),
+               std::runtime_error);
   EXPECT_THROW(
       (bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType>(*away, bus::rod_command_topic(0))),
       std::runtime_error);

@@ -41,7 +41,8 @@ class Bus {
         std::lock_guard l(mutex);
         diagnostics[m.process() + "@" + m.table_id()] = std::move(m);
       }};
-  bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> motor{p, bus::kMotorCommandTopic};
+  // The home side's motor commands.
+  bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> motor{p, bus::motor_command_topic(0)};
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> home_commands{
       p, bus::rod_command_topic(0)};
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> sim_control{p, bus::kSimControlTopic};
@@ -120,20 +121,23 @@ TEST_F(Services, BadMotorCommandsAreDroppedCountedAndNeverObeyed) {
   b.motor.write(motor("t1", 0, inf));
   b.motor.write(motor("t1", 0, 1.5f));
   b.motor.write(motor("t1", 7, 0.5f));
+  b.motor.write(motor("t1", 1, 0.5f));  // the away side's, on home's topic
   b.motor.write(motor("elsewhere", 0, 0.5f));
-  // Four bad samples: four drops in the simulator's diagnostics (published once a second),
-  // refused by its guard as commands it cannot obey; another table's is foreign, not a fault.
-  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t1") == 4; }, 5s))
+  // Five bad samples: five drops in the simulator's diagnostics (published once a second),
+  // refused by its guard: four as commands it cannot obey, the other side's as inconsistent
+  // with the topic; another table's is foreign, not a fault.
+  const std::string topic = bus::motor_command_topic(0);
+  EXPECT_TRUE(eventually([&] { return b.dropped("foos-sim@t1") == 5; }, 5s))
       << b.dropped("foos-sim@t1");
-  EXPECT_EQ(b.guarded("foos-sim@t1", bus::kMotorCommandTopic, "command not obeyable"), 4u);
-  EXPECT_TRUE(eventually(
-      [&] { return b.guarded("foos-sim@t1", bus::kMotorCommandTopic, "foreign") == 1; }, 5s));
+  EXPECT_EQ(b.guarded("foos-sim@t1", topic, "command not obeyable"), 4u);
+  EXPECT_EQ(b.guarded("foos-sim@t1", topic, "inconsistent"), 1u);
+  EXPECT_TRUE(eventually([&] { return b.guarded("foos-sim@t1", topic, "foreign") == 1; }, 5s));
   const msg::TableState s = *b.state("t1");
   for (const auto& rod : s.rods()) EXPECT_EQ(rod.lateral().position(), 0.0);
   EXPECT_TRUE(sim.running());
   sim.kill(SIGTERM);
   EXPECT_EQ(sim.wait(), 0) << sim.output();
-  EXPECT_NE(sim.output().find("dropped 4 samples"), std::string::npos) << sim.output();
+  EXPECT_NE(sim.output().find("dropped 5 samples"), std::string::npos) << sim.output();
 }
 
 TEST_F(Services, BadRodCommandsAreDroppedByControlAndGoodOnesObeyed) {
@@ -182,8 +186,8 @@ TEST_F(Services, TwoTablesInOneDomainDoNotSeeEachOthersCommands) {
   EXPECT_EQ(b.state("t-b")->rods()[3].lateral().position(), 0.0);
   // t-b's guard counted t-a's commands as another table's, not as faults.
   EXPECT_TRUE(eventually(
-      [&] { return b.guarded("foos-sim@t-b", bus::kMotorCommandTopic, "foreign") >= 30; }, 3s))
-      << b.guarded("foos-sim@t-b", bus::kMotorCommandTopic, "foreign");
+      [&] { return b.guarded("foos-sim@t-b", bus::motor_command_topic(0), "foreign") >= 30; }, 3s))
+      << b.guarded("foos-sim@t-b", bus::motor_command_topic(0), "foreign");
   EXPECT_EQ(b.dropped("foos-sim@t-b"), 0u);
 }
 

@@ -206,7 +206,7 @@ TEST_F(WireFuzz, MalformedSamplesOnEveryTopicAreCountedAndNoServiceDies) {
        malformed(wire<TableState, TableStatePubSubType>(ts),
                  wire<TableState, TableStatePubSubType>(ts_b)),
        {"foos-referee", "foos-opponent.away", "foos-recorder"}},
-      {bus::kMotorCommandTopic,
+      {bus::motor_command_topic(0),
        "foos::msg::MotorCommand",
        malformed(wire<MotorCommand, MotorCommandPubSubType>(mc),
                  wire<MotorCommand, MotorCommandPubSubType>(mc_b)),

@@ -20,6 +20,10 @@ std::string rod_command_topic(int side) {
   return side == 0 ? "foos/home/rod_command" : "foos/away/rod_command";
 }
 
+std::string motor_command_topic(int side) {
+  return side == 0 ? "foos/home/motor_command" : "foos/away/motor_command";
+}
+
 namespace {
 std::atomic<bool> g_shutdown{false};
 std::mutex g_mutex;

@@ -20,7 +20,8 @@ struct TopicQos {
 // - table_state, rod_feedback: the simulator's clock. Reliable and keep-all, so lockstep agents
 //   and the recorder see every tick; a slow reader slows the simulator (lockstep runs "as fast
 //   as the slowest participant") instead of losing samples.
-// - <side>/rod_command, motor_command: the latest intent matters, but lockstep waits for each
+// - <side>/rod_command, <side>/motor_command: the latest intent matters, but lockstep waits for
+// each
 //   tick's answer, so reliable with a short history.
 // - match: transient-local, last one: a late joiner (a display, a restarted referee) gets the
 //   current score at once. The writer keeps the last 32: with a history of one, a state written
@@ -39,7 +40,7 @@ struct TopicQos {
 TopicQos topic_qos(const std::string& topic) {
   if (topic == "foos/table_state" || topic == "foos/rod_feedback") return {true, false, 0};
   if (topic == "foos/home/rod_command" || topic == "foos/away/rod_command" ||
-      topic == "foos/motor_command")
+      topic == "foos/home/motor_command" || topic == "foos/away/motor_command")
     return {true, false, 16};
   if (topic == "foos/match") return {true, true, 1, 32};
   if (topic == "foos/sim_control" || topic == "foos/lockstep_ack") return {true, true, 1};

@@ -37,7 +37,6 @@ namespace dds = eprosima::fastdds::dds;
 inline constexpr const char* kTableStateTopic = "foos/table_state";
 inline constexpr const char* kRodFeedbackTopic = "foos/rod_feedback";
 inline constexpr const char* kBallTopic = "foos/ball";
-inline constexpr const char* kMotorCommandTopic = "foos/motor_command";
 inline constexpr const char* kMatchTopic = "foos/match";
 inline constexpr const char* kSimControlTopic = "foos/sim_control";
 // Lockstep acks (SimControl of kind 2), apart from the registrations on sim_control: only
@@ -61,6 +60,9 @@ std::string socket_buffer_warning();
 inline constexpr int kLeaseS = 3;
 // foos/home/rod_command, foos/away/rod_command
 std::string rod_command_topic(int side);
+// foos/home/motor_command, foos/away/motor_command: one topic a side, so that permissions let
+// only that side's control write it (docs/threat-model.md).
+std::string motor_command_topic(int side);
 
 // SIGINT and SIGTERM end the process's loops: install once at the start of main (before any
 // thread is created, so every thread inherits the blocked signals), then poll requested() or
