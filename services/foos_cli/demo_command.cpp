@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "foos/service/validate.h"
 #include "foos/sim2d/frames.h"
 #include "foos/sim2d/table_config.h"
 #include "foos/starkick/files.h"
@@ -72,20 +73,14 @@ DemoRecorder::DemoRecorder(bus::Participant& p, const std::string& table_id, con
     : table_id_(table_id), rod_(sim2d::rod_index(rod)) {
   if (rod_ < 0) throw std::invalid_argument("rod '" + rod + "' is not a rod id");
   side_ = sim2d::rod_side(rod_);
-  reader_.emplace(p, bus::kRodFeedbackTopic, [this](msg::RodFeedback&& m) { on_feedback(m); });
+  reader_.emplace(
+      p, bus::kRodFeedbackTopic, [this](msg::RodFeedback&& m) { on_feedback(m); }, false,
+      service::checked<msg::RodFeedback>(table_id));
 }
 
 void DemoRecorder::on_feedback(const msg::RodFeedback& m) {
   std::lock_guard lock(mutex_);
-  if (m.table_id() != table_id_) {
-    ++other_tables_;
-    return;
-  }
   const double t = m.time_s(), lateral = m.lateral_m()[rod_], angle = m.angle_rad()[rod_];
-  if (!std::isfinite(t) || !std::isfinite(lateral) || !std::isfinite(angle)) {
-    ++dropped_;
-    return;
-  }
   samples_.push_back({t, sim2d::rod_value_to_side_frame(side_, lateral),
                       sim2d::rod_value_to_side_frame(side_, angle)});
 }
@@ -98,13 +93,11 @@ size_t DemoRecorder::size() const {
   std::lock_guard lock(mutex_);
   return samples_.size();
 }
-uint64_t DemoRecorder::other_tables() const {
-  std::lock_guard lock(mutex_);
-  return other_tables_;
-}
 uint64_t DemoRecorder::dropped() const {
-  std::lock_guard lock(mutex_);
-  return dropped_;
+  uint64_t n = 0;
+  for (const bus::GuardCounts& g : bus::guard_counts())
+    if (g.topic == bus::kRodFeedbackTopic) n += g.dropped_total();
+  return n;
 }
 
 int save_recorded_demonstration(const std::vector<RodSample>& samples, const std::string& rod,
@@ -177,7 +170,7 @@ int run(const Options& o) {
   }
   const std::vector<RodSample> samples = recorder.samples();
   if (recorder.dropped())
-    std::fprintf(stderr, "foos demo record: %llu non-finite readings ignored\n",
+    std::fprintf(stderr, "foos demo record: %llu invalid readings refused\n",
                  static_cast<unsigned long long>(recorder.dropped()));
   if (samples.empty()) {
     std::fprintf(stderr,

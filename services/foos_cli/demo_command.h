@@ -51,8 +51,9 @@ class DemoRecorder {
   DemoRecorder(bus::Participant& participant, const std::string& table_id, const std::string& rod);
   std::vector<RodSample> samples() const;
   size_t size() const;
-  uint64_t other_tables() const;  // samples of other tables, ignored
-  uint64_t dropped() const;       // non-finite readings, ignored
+  // Readings the reader's guard refused (not finite, out of range, malformed: the bus guard
+  // with service::validate; other tables' are not for it and not counted here).
+  uint64_t dropped() const;
 
  private:
   void on_feedback(const msg::RodFeedback& m);
@@ -60,7 +61,6 @@ class DemoRecorder {
   int rod_ = 0, side_ = 0;
   mutable std::mutex mutex_;
   std::vector<RodSample> samples_;
-  uint64_t other_tables_ = 0, dropped_ = 0;
   // Last: no callback before the rest exists.
   std::optional<bus::Reader<msg::RodFeedback, msg::RodFeedbackPubSubType>> reader_;
 };

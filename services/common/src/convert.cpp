@@ -254,18 +254,4 @@ msg::Diagnostics diagnostics(const std::string& table_id, const std::string& pro
   return d;
 }
 
-bool finite_state(const msg::TableState& m, std::string* what) {
-  const auto& b = m.ball();
-  for (double v : {b.x_m(), b.y_m(), b.vx_mps(), b.vy_mps()})
-    if (!std::isfinite(v)) return *what = "ball", false;
-  for (int r = 0; r < 8; ++r) {
-    const auto& rod = m.rods()[r];
-    for (double v : {rod.lateral().position(), rod.lateral().velocity(), rod.rotary().position(),
-                     rod.rotary().velocity()})
-      if (!std::isfinite(v)) return *what = sim2d::rod_id(r), false;
-  }
-  if (!std::isfinite(m.time_s())) return *what = "time_s", false;
-  return true;
-}
-
 }  // namespace foos::service

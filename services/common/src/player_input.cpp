@@ -19,8 +19,7 @@ void add_ball_options(CLI::App& app, std::string& ball, double& ball_wait_s) {
 PlayerInput::PlayerInput(bus::Participant& participant, const CommonOptions& common,
                          const std::string& ball, double ball_wait_s, std::mutex& mutex,
                          Decide decide)
-    : table_id_(common.table_id),
-      decision_ticks_(common.decision_ticks),
+    : decision_ticks_(common.decision_ticks),
       vision_(ball == "vision"),
       ball_wait_(ball_wait_s),
       mutex_(mutex),

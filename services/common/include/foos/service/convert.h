@@ -55,9 +55,4 @@ msg::SimControl registration(const std::string& table_id, const std::string& age
 msg::Diagnostics diagnostics(const std::string& table_id, const std::string& process, double time_s,
                              const DropCounter& drops, double rate_hz, uint64_t watchdog_trips = 0);
 
-// Whether a table_state sample holds only finite numbers (ball position and velocity, every
-// rod's positions and velocities, time); else *what names the first part that does not
-// ("ball", a rod id, "time_s"). Players drop such samples rather than act on them.
-bool finite_state(const msg::TableState& m, std::string* what);
-
 }  // namespace foos::service

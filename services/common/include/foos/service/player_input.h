@@ -65,7 +65,6 @@ class PlayerInput {
   void on_ball(const msg::BallEstimate& b);
   void decide_waiting();
 
-  std::string table_id_;
   int decision_ticks_;
   bool vision_;
   std::chrono::duration<double> ball_wait_;
