@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "foos/bus/bus.h"
+#include "foos/config/files.h"
 #include "foos/referee/referee.h"
 #include "foos/service/announcer.h"
 #include "foos/service/convert.h"
@@ -43,19 +44,6 @@ std::optional<std::string> read_file(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-// Write to a temporary file in the same folder, then rename over: a crash leaves either the
-// old state or the new one, never half of one.
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
 }
 
 std::optional<sim2d::MatchSnapshot> saved_match(const Options& o, const std::string& file) {
@@ -193,7 +181,7 @@ class RefereeService {
   void save_and_publish(double t) {
     const sim2d::Match& match = referee_.match();
     const std::string blob = sim2d::encode(match.snapshot());
-    write_atomically(state_file_, blob);
+    config::write_file_atomically(state_file_, blob);
     msg::MatchState m;
     m.table_id(o_.common.table_id);
     m.seq(++seq_);

@@ -95,6 +95,51 @@ TEST(Determinism, ACopiedStateContinuesExactlyAsTheOriginal) {
   EXPECT_EQ(state_hash(a.state), state_hash(b.state));
 }
 
+// A simulator's state file: the text of a state reads back to the same bits, and the table
+// stepped on from it goes on exactly as the original (pins, contacts, latency queue and all).
+TEST(Determinism, AStateReadBackFromItsTextContinuesExactlyAsTheOriginal) {
+  Game a(13);
+  a.play(3000);
+  const std::string text = encode(a.state);
+  Game b = a;
+  b.state = decode_table_state(text);
+  EXPECT_EQ(encode(b.state), text);
+  EXPECT_EQ(std::memcmp(&b.state.pending, &a.state.pending, sizeof a.state.pending), 0);
+  a.play(4000);
+  b.play(4000);
+  EXPECT_EQ(state_hash(a.state), state_hash(b.state));
+  EXPECT_EQ(encode(a.state), encode(b.state));
+  EXPECT_GT(a.event_counts[static_cast<int>(EventType::Goal)], 0);
+}
+
+// A state file that is cut, padded, damaged or foreign is refused naming the field.
+TEST(Determinism, AStateTextThatIsNotWholeIsRefusedNamingTheField) {
+  Game a(2);
+  a.play(500);
+  const std::string text = encode(a.state);
+  auto refusal = [](const std::string& t) -> std::string {
+    try {
+      decode_table_state(t);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(refusal(text.substr(0, text.find('\n', text.size() / 2) + 1)).find("missing"),
+            std::string::npos);
+  EXPECT_NE(refusal(text.substr(0, text.size() / 2)), "");  // cut inside a line
+  EXPECT_NE(refusal(text + "spin 3\n").find("spin: unknown key"), std::string::npos);
+  EXPECT_NE(refusal(text + "score0 1\n").find("score0: given twice"), std::string::npos);
+  std::string bad = text;
+  bad.replace(bad.find("ball.x_m ") + 9, 1, "x");
+  EXPECT_NE(refusal(bad).find("ball.x_m: cannot read"), std::string::npos);
+  std::string cut_queue = text;
+  const size_t q = cut_queue.find("pending3 ");
+  cut_queue.erase(cut_queue.find(',', q), 2);  // one latency slot fewer
+  EXPECT_NE(refusal(cut_queue).find("pending3: cannot read"), std::string::npos);
+  EXPECT_EQ(refusal(text), "");
+}
+
 TEST(Determinism, TablesSharingAThreadDoNotLeakIntoEachOther) {
   Game alone(5);
   alone.play(6000);

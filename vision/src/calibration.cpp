@@ -1,8 +1,5 @@
 #include "foos/vision/calibration.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -18,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "foos/config/files.h"
 #include "foos/config/yaml_config.h"
 
 namespace foos::vision {
@@ -105,10 +103,6 @@ int subpix_half_window(const std::vector<cv::Point2f>& corners, cv::Size inner) 
         spacing = std::min(spacing, cv::norm(corners[(r + 1) * inner.width + c] - p));
     }
   return std::clamp(static_cast<int>(0.4 * spacing), 2, 11);
-}
-
-std::string system_error(const std::string& what) {
-  return what + ": " + std::strerror(errno);
 }
 
 }  // namespace
@@ -272,32 +266,11 @@ void save_calibration(const Calibration& calibration, const std::string& path) {
   text += "  reprojection_rms_px: " + num(c.reprojection_rms_px) + "\n";
   text += "  plane_rms_m: " + num(c.plane_rms_m) + "\n";
 
-  // A temporary file in the same folder, renamed over the target: a crash leaves the old file
-  // or the new one, never half of one.
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(system_error("save_calibration: cannot create " + tmp));
-  size_t written = 0;
-  while (written < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string msg = system_error("save_calibration: cannot write " + tmp);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw std::runtime_error(msg);
-    }
-    written += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const std::string msg = system_error("save_calibration: cannot write " + tmp);
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(msg);
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string msg = system_error("save_calibration: cannot rename " + tmp + " to " + path);
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(msg);
+  // A crash leaves the old file or the new one, never half of one.
+  try {
+    config::write_file_atomically(path, text);
+  } catch (const config::FileWriteError& e) {
+    throw std::runtime_error(std::string("save_calibration: ") + e.what());
   }
 }
 

@@ -113,8 +113,8 @@ std::string_view unframe(const std::string& path, std::string_view bytes,
 // The whole file; throws CheckpointError naming the path when it cannot be opened or read.
 std::string read_file_bytes(const std::string& path);
 
-// Replaces `path` by `bytes` all at once: a temporary file in the same folder, fsync, rename,
-// fsync of the folder. On failure the temporary file is removed and `path` is untouched.
+// config::write_file_atomically (durable), its failures thrown as CheckpointError: on failure
+// `path` is untouched.
 void write_file_atomically(const std::string& path, std::string_view bytes);
 
 }  // namespace foos::learning

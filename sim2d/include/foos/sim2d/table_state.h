@@ -4,6 +4,8 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
+#include <string_view>
 
 #include "foos/sim2d/table_model.h"
 
@@ -64,6 +66,14 @@ void place_ball(TableState& state, double x_m, double y_m, double vx_mps = 0, do
 // latency queue of that rod is refilled with hold.
 void place_rod(const TableModel& model, TableState& state, int rod, double lateral_m,
                double angle_rad);
+
+// The whole state as text, a field a line ("ball.x_m 0.125"), each number in its shortest
+// exact form: decode_table_state(encode(s)) has the same bits as s, so a table stepped on from
+// the decoded state goes on exactly as the original would (a simulator's state file).
+std::string encode(const TableState& state);
+// Throws std::invalid_argument naming the field that is missing, unknown, given twice or not
+// readable.
+TableState decode_table_state(std::string_view text);
 
 // Figure geometry derived from a state.
 double figure_y(const TableModel& model, const TableState& state, int figure);
