@@ -25,7 +25,10 @@ services:
     <<: *foos
     command: ["foos-sim", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
               "--clock", "${CLOCK:-lockstep}",
-              "--wait-agents", "3", "--wait-readers", "4"]
+              "--wait-agents", "3", "--wait-readers", "4",
+              "--state-file", "out/sim-${TABLE_ID:-table-1}.state"]
+    volumes:
+      - "${OUT:-../out}:/foos/out"  # its state file, to resume from after a crash
 
   recorder:
     <<: *foos

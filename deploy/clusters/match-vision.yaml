@@ -30,7 +30,7 @@ cluster:
       command: ["${FOOS_BIN}/foos-sim", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--clock", "${CLOCK}",
                 "--wait-agents", "4", "--wait-readers", "4",
-                "--camera", "${CAMERA}"]
+                "--camera", "${CAMERA}", "--state-file", "${OUT}/sim-${TABLE_ID}.state"]
     # Started early so that it sees the match from the first tick. A restart would write a new
     # file over the old one, so a crashed recorder stays down.
     - name: recorder

@@ -18,13 +18,17 @@ cluster:
   env:
     FASTDDS_DEFAULT_PROFILES_FILE: "${DDS_PROFILE}"
   processes:
+    # A crashed simulator is restarted (restart: on-failure) and resumes from its state file
+    # (written after every goal and every second of table time) under a new epoch; a clean
+    # stop removes the file, so the next match starts afresh.
     # In lockstep the simulator steps only once the two controls and the referee have
     # registered and the recorder, the players and the referee read its table state, so the
     # start order below is for readable logs, not for correctness.
     - name: sim
       command: ["${FOOS_BIN}/foos-sim", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--clock", "${CLOCK}",
-                "--wait-agents", "3", "--wait-readers", "4"]
+                "--wait-agents", "3", "--wait-readers", "4",
+                "--state-file", "${OUT}/sim-${TABLE_ID}.state"]
     # Started early so that it sees the match from the first tick. A restart would write a new
     # file over the old one, so a crashed recorder stays down.
     - name: recorder

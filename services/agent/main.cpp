@@ -192,26 +192,28 @@ class Agent {
       double t0 = 0;
       if (!reset_.arrived(m, &t0, &what)) {
         if (!what.empty()) service::log(name_, what);
-        return publish(m.tick(), agent_.hold(false));
+        return publish(m, agent_.hold(false));
       }
       agent_.reset_arrived(t0);
     }
     const learning::PolicyAgent::Decision d =
         agent_.decide(m.time_s(), view, service::events_of(m));
     if (d.reset)
-      reset_.send(service::reset_message(registration(), *d.reset, m.tick()), m.time_s());
+      reset_.send(service::reset_message(registration(), *d.reset, m.tick(), m.epoch()),
+                  m.time_s());
     if (!d.refused.empty())
       drops_.drop("refused by the policy",
                   "tick " + std::to_string(m.tick()) + ": " + d.refused + "; holding");
     if (d.action) log_action(m, *d.action);
-    publish(m.tick(), d);
+    publish(m, d);
   }
 
-  void publish(uint64_t tick, const learning::PolicyAgent::Decision& d) {
+  void publish(const msg::TableState& answered, const learning::PolicyAgent::Decision& d) {
     msg::RodCommands out;
     out.table_id(o_.common.table_id);
     out.agent_id(name_);
-    out.tick(tick);
+    out.tick(answered.tick());
+    out.epoch(answered.epoch());
     for (size_t k = 0; k < agent_.roles().size(); ++k)
       out.rods().push_back(service::encode(static_cast<int>(agent_.roles()[k]), d.commands[k]));
     command_writer_.write(out);

@@ -48,7 +48,7 @@ class ControlService {
         participant_, bus::kRodFeedbackTopic,
         [this](msg::RodFeedback&& m) {
           std::lock_guard<std::mutex> lock(mutex_);
-          control_.on_feedback(m.tick(), service::feedback_of(m), Clock::now());
+          control_.on_feedback(m.tick(), service::feedback_of(m), Clock::now(), m.epoch());
           answer();
         },
         false, service::checked<msg::RodFeedback>(table));
@@ -141,7 +141,7 @@ class ControlService {
       }
       commands.push_back({static_cast<control::Role>(d.role), std::move(d.command)});
     }
-    control_.on_commands(m.agent_id(), m.tick(), commands);
+    control_.on_commands(m.agent_id(), m.tick(), commands, m.epoch());
   }
 
   // Publishes the pending tick's motor commands once no player owes one (mutex_ held).
@@ -151,7 +151,8 @@ class ControlService {
     for (const std::string& reason : a->refusals) drops_.drop("refused by the control", reason);
     last_time_s_ = a->time_s;
     if (stopped_) return;
-    motor_writer_.write(service::motor_msg(o_.common.table_id, side_, a->tick, a->motors));
+    motor_writer_.write(
+        service::motor_msg(o_.common.table_id, side_, a->tick, a->epoch, a->motors));
     ++published_;
   }
 

@@ -1,11 +1,13 @@
 #include "recording_command.h"
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "foos/bus/bus.h"
 #include "foos/recording/legacy.h"
 #include "foos/recording/recording.h"
 
@@ -47,16 +49,43 @@ int info(const std::string& file) {
   recording::Sample s;
   double first = 0, last = 0;
   uint64_t n = 0;
+  // The table's runs: a simulator that resumed from its state file starts a new epoch, whose
+  // ticks begin again from the saved one (docs/spec.md 5.2); one started afresh, from 0.
+  struct Run {
+    uint32_t epoch;
+    uint64_t first_tick, last_tick;
+    double first_s, last_s;
+  };
+  std::vector<Run> runs;
+  msg::TableState state;
   while (reader.next(s)) {
     if (n++ == 0) first = s.receive_monotonic_s;
     last = s.receive_monotonic_s;
     ++per_topic[s.topic];
+    if (s.topic != bus::kTableStateTopic || !recording::decode(s.cdr, state)) continue;
+    if (runs.empty() || state.epoch() != runs.back().epoch || state.tick() < runs.back().last_tick)
+      runs.push_back({state.epoch(), state.tick(), state.tick(), state.time_s(), state.time_s()});
+    runs.back().last_tick = state.tick();
+    runs.back().last_s = state.time_s();
   }
   std::printf("%llu samples in %zu chunks over %.3f s of recording\n",
               static_cast<unsigned long long>(n), reader.chunks_read().size(), last - first);
   for (const recording::TopicInfo& t : h.topics)
     std::printf("  %s (%s): %llu\n", t.topic.c_str(), t.type.c_str(),
                 static_cast<unsigned long long>(per_topic[t.topic]));
+  std::printf("table runs: %zu%s\n", runs.size(),
+              runs.size() > 1 ? " (the simulator was restarted)" : "");
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const Run& r = runs[i];
+    std::printf("  epoch %u: ticks %llu-%llu, table time %.2f-%.2f s", r.epoch,
+                static_cast<unsigned long long>(r.first_tick),
+                static_cast<unsigned long long>(r.last_tick), r.first_s, r.last_s);
+    if (i > 0)
+      std::printf(", resumed %.2f s of table time %s the previous run's last state",
+                  std::abs(r.first_s - runs[i - 1].last_s),
+                  r.first_s <= runs[i - 1].last_s ? "before" : "after");
+    std::printf("\n");
+  }
   if (reader.corrupt()) {
     std::fprintf(stderr, "foos recording info: %s\n", reader.problem().c_str());
     return kExitFailed;

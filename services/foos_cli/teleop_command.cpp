@@ -192,6 +192,7 @@ int run(const Options& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const int wait_ms = std::max(1, static_cast<int>(1000 / o.rate_hz));
   uint64_t tick = 0;
+  uint32_t epoch = 0;
   while (!bus::Shutdown::requested()) {
     std::optional<msg::TableState> s;
     {
@@ -200,6 +201,7 @@ int run(const Options& o) {
     }
     if (s) {
       tick = s->tick();
+      epoch = s->epoch();
       sim2d::render(model, service::from_msg(model, *s), image);
     } else {
       image = cv::Mat(sim2d::render_size(model), CV_8UC3, cv::Scalar(40, 40, 40));
@@ -223,6 +225,7 @@ int run(const Options& o) {
     out.table_id(o.common.table_id);
     out.agent_id("foos-teleop." + o.side);
     out.tick(tick);
+    out.epoch(epoch);
     out.rods().push_back(service::encode(role, teleop.command(now)));
     writer.write(out);
   }
@@ -231,6 +234,7 @@ int run(const Options& o) {
   hold.table_id(o.common.table_id);
   hold.agent_id("foos-teleop." + o.side);
   hold.tick(tick);
+  hold.epoch(epoch);
   hold.rods().push_back(service::encode(role, control::RodCommand{}));
   writer.write(hold);
   cv::destroyAllWindows();

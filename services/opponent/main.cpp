@@ -104,6 +104,7 @@ class Opponent {
     out.table_id(o_.common.table_id);
     out.agent_id(name_);
     out.tick(m.tick());
+    out.epoch(m.epoch());
     for (int role = 0; role < sim2d::kRodsPerSide; ++role)
       out.rods().push_back(service::encode(role, commands[role]));
     command_writer_.write(out);

@@ -50,7 +50,13 @@ std::optional<sim2d::MatchSnapshot> saved_match(const Options& o, const std::str
   if (o.fresh) return std::nullopt;
   const std::optional<std::string> saved = read_file(file);
   if (!saved || saved->empty()) return std::nullopt;
-  return sim2d::decode_match_snapshot(*saved);
+  try {
+    return sim2d::decode_match_snapshot(*saved);
+  } catch (const std::invalid_argument& e) {
+    // Another version's or a damaged file: a restart loop would not mend it.
+    service::log(kName, file + ": cannot resume from it (" + e.what() + "): a new match");
+    return std::nullopt;
+  }
 }
 
 std::string state_file_of(const Options& o) {
@@ -129,10 +135,11 @@ class RefereeService {
   void register_with_sim() { control_writer_.write(base()); }
 
   // The tick refereed, with the action the simulator must take (on foos/lockstep_ack).
-  void ack(uint64_t tick, const sim2d::Action& a) {
+  void ack(uint64_t tick, uint32_t epoch, const sim2d::Action& a) {
     msg::SimControl c = base();
     c.kind(static_cast<uint8_t>(lockstep::Kind::Ack));
     c.tick(tick);
+    c.epoch(epoch);
     c.action(static_cast<uint8_t>(a.kind));
     c.x_m(a.x_m);
     c.y_m(a.y_m);
@@ -147,12 +154,12 @@ class RefereeService {
     drops_.received();
     last_time_s_ = m.time_s();
     const referee::Decision d =
-        referee_.on_state(m.tick(), service::from_msg(model_, m), service::events_of(m));
+        referee_.on_state(m.tick(), m.epoch(), service::from_msg(model_, m), service::events_of(m));
     if (d.decided) {
       // Saved before anyone hears of it: the simulator acting on the action or a reader of
       // the log ("goal home (1:0)"). A referee killed after saying so restarts with it.
       if (d.changed || d.ended) save_and_publish(m.time_s());
-      ack(d.tick, d.action);
+      ack(d.tick, d.epoch, d.action);
     }
     for (const std::string& line : d.lines) service::log(kName, line);
     const double since = std::chrono::duration<double>(Clock::now() - last_status_).count();
@@ -160,7 +167,7 @@ class RefereeService {
       char line[160];
       std::snprintf(line, sizeof line, "t = %7.2f s   %s   %-9s %6.0f ticks/s", m.time_s(),
                     referee_.score_text().c_str(), sim2d::to_string(referee_.match().phase()),
-                    (m.tick() - status_tick_) / since);
+                    m.tick() >= status_tick_ ? (m.tick() - status_tick_) / since : 0.0);
       service::log(kName, line);
       last_status_ = Clock::now();
       status_tick_ = m.tick();

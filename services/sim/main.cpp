@@ -8,6 +8,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 
@@ -17,6 +18,7 @@
 #include "foos/service/validate.h"
 #include "foos/sim/sim_loop.h"
 #include "foos/sim/sim_table.h"
+#include "foos/sim/state_file.h"
 
 using namespace foos;
 using Clock = std::chrono::steady_clock;
@@ -36,6 +38,9 @@ struct Options {
   int wait_agents = 0;      // lockstep: do not start before this many controls/referees registered
   int wait_readers = 0;     // nor before this many table_state readers (players, recorder) matched
   int wait_players = 0;     // nor before this many players registered (an agent that resets)
+  std::string state_file;   // resume from it if it exists, keep it while running; none if empty
+  double state_every_s = 1.0;
+  bool fresh = false;  // ignore a state file there
 };
 
 sim::SimTableConfig table_config(const Options& o) {
@@ -54,6 +59,7 @@ sim::ControlMessage control_message(const msg::SimControl& m) {
   c.kind = m.kind(), c.role = m.role(), c.side = m.side();
   c.period_ticks = m.period_ticks();
   c.tick = m.tick();
+  c.epoch = m.epoch();
   c.action = m.action();
   c.x_m = m.x_m(), c.y_m = m.y_m(), c.vx_mps = m.vx_mps(), c.vy_mps = m.vy_mps();
   c.ball_in_play = m.ball_in_play();
@@ -62,8 +68,8 @@ sim::ControlMessage control_message(const msg::SimControl& m) {
   return c;
 }
 
-msg::CameraFrame frame_msg(const std::string& table_id, const sim::CapturedFrame& c,
-                           uint64_t tick) {
+msg::CameraFrame frame_msg(const std::string& table_id, const sim::CapturedFrame& c, uint64_t tick,
+                           uint32_t epoch) {
   msg::CameraFrame f;
   f.table_id(table_id);
   f.camera_id("sim");
@@ -75,6 +81,7 @@ msg::CameraFrame frame_msg(const std::string& table_id, const sim::CapturedFrame
   f.channels(static_cast<uint8_t>(c.image.channels()));
   f.data().assign(c.image.data, c.image.data + c.image.total() * c.image.elemSize());
   f.tick(tick);
+  f.epoch(epoch);
   return f;
 }
 
@@ -84,6 +91,7 @@ sim::SimLoopConfig loop_config(const Options& o) {
   c.lockstep_timeout_s = o.lockstep_timeout_s;
   c.duration_s = o.duration_s;
   c.decision_ticks = o.common.decision_ticks;
+  c.save_every_s = o.state_every_s;
   return c;
 }
 
@@ -116,6 +124,7 @@ class Simulator {
       drops_.drop(kind, detail);
     };
     table_.on_log = [](const std::string& line) { service::log(kName, line); };
+    resume_or_start_afresh();
     if (table_.camera()) {
       camera_writer_.emplace(participant_, bus::kCameraFrameTopic);
       if (const std::string w = bus::socket_buffer_warning(); !w.empty()) service::log(kName, w);
@@ -154,6 +163,9 @@ class Simulator {
       }
     }
     loop_.stop();
+    // A run that ended (stopped, or its duration reached) leaves no state behind: the next
+    // start is a new table. Only a crash leaves the file to resume from.
+    if (!o_.state_file.empty()) std::filesystem::remove(o_.state_file);
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
     publish_diagnostics(wall_s);
     if (lockstep) service::log(kName, loop_.summary(wall_s));
@@ -165,6 +177,26 @@ class Simulator {
   }
 
  private:
+  // The state file: resumed from when there is one (a crashed simulator's), then written as
+  // the loop asks (after goals, every --state-every-s of table time).
+  void resume_or_start_afresh() {
+    if (o_.state_file.empty()) return;
+    std::lock_guard lock(mutex_);  // the readers may already be handing over samples
+    if (o_.fresh) std::filesystem::remove(o_.state_file);
+    std::optional<sim::SimTable::Saved> saved;
+    try {
+      saved = sim::load_state_file(o_.state_file);
+      if (saved) table_.resume(*saved);
+    } catch (const std::invalid_argument& e) {
+      throw config::ConfigError(std::string(e.what()) +
+                                " (--fresh starts a new table over it)");  // exit 2
+    }
+    if (!saved) service::log(kName, "no state in " + o_.state_file + ": a new table (epoch 0)");
+    loop_.on_save = [this](const sim::SimTable::Saved& s) {
+      sim::save_state_file(o_.state_file, s);
+    };
+  }
+
   void on_control(const msg::SimControl& m, sim::SimTable::Via via) {
     std::lock_guard lock(mutex_);
     drops_.received();
@@ -179,7 +211,7 @@ class Simulator {
     std::string error;  // none: the guard validated it (service::validate)
     const std::optional<control::SideMotors> motors = service::decode_motors(m, &error);
     if (!motors) return drops_.drop(service::kBadCommand, error);
-    table_.on_motor(m.side(), *motors, m.tick());
+    table_.on_motor(m.side(), *motors, m.tick(), m.epoch());
     advance();
   }
 
@@ -197,19 +229,21 @@ class Simulator {
     if (camera_writer_ && !start.frames.empty()) {
       std::vector<msg::CameraFrame> frames;
       for (const sim::CapturedFrame& c : start.frames)
-        frames.push_back(frame_msg(o_.common.table_id, c, tick));
+        frames.push_back(frame_msg(o_.common.table_id, c, tick, table_.epoch()));
       frames.back().last_in_tick(true);
       for (const msg::CameraFrame& f : frames) camera_writer_->write(f);
     }
     if (start.state_due) {
-      write_until_sent(state_writer_,
-                       service::to_msg(o_.common.table_id, tick, table_.state(), start.events),
-                       "table_state", tick);
+      write_until_sent(
+          state_writer_,
+          service::to_msg(o_.common.table_id, tick, table_.epoch(), table_.state(), start.events),
+          "table_state", tick);
       ++states_;
     }
-    write_until_sent(feedback_writer_,
-                     service::feedback_msg(o_.common.table_id, tick, table_.state()),
-                     "rod_feedback", tick);
+    write_until_sent(
+        feedback_writer_,
+        service::feedback_msg(o_.common.table_id, tick, table_.epoch(), table_.state()),
+        "rod_feedback", tick);
   }
 
   // A reliable keep-all writer whose history is full (a reader that stopped acknowledging:
@@ -327,6 +361,16 @@ int main(int argc, char** argv) {
   app.add_option("--wait-readers", o.wait_readers,
                  "start once this many table_state readers matched (observers)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--state-file", o.state_file,
+                 "resume from this file if it is there (a crashed simulator's: same tick, time, "
+                 "ball, rods and score, under a new epoch), write it after every goal and every "
+                 "--state-every-s of table time, remove it when the run ends")
+      ->capture_default_str();
+  app.add_option("--state-every-s", o.state_every_s,
+                 "table time between state files (0: after goals only)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("--fresh", o.fresh, "start a new table even if a state file is there");
   app.add_flag("--serve", o.serve_at_start,
                "put a ball in play at the start (else the referee serves)");
   app.add_option("--camera", o.camera_file,

@@ -196,7 +196,7 @@ class StarKick {
       double t0 = 0;
       if (!reset_.arrived(m, &t0, &what)) {
         if (!what.empty()) service::log(name_, what);
-        return publish(m.tick(), control::RodCommand{});
+        return publish(m, control::RodCommand{});
       }
       session_.table_ready(t0);
       events_.clear();
@@ -205,9 +205,10 @@ class StarKick {
     if (session_.wants_reset()) {
       // The next trial's table, as a sim_control reset with an ack of this tick, which the
       // simulator applies before it steps; hold meanwhile, nothing of the last trial runs on.
-      reset_.send(service::reset_message(registration(), session_.next_trial(), m.tick()),
-                  m.time_s());
-      return publish(m.tick(), control::RodCommand{});
+      reset_.send(
+          service::reset_message(registration(), session_.next_trial(), m.tick(), m.epoch()),
+          m.time_s());
+      return publish(m, control::RodCommand{});
     }
     const auto& rod = m.rods()[kRod];
     const Session::Step step = session_.step({m.time_s(), ball_estimate(m),
@@ -215,7 +216,7 @@ class StarKick {
                                               &events_, m.ball().in_play(), m.ball().pinned_by()});
     events_.clear();
     if (step.finished) end_trial(*step.finished, m, step.save_error);
-    publish(m.tick(), step.command);
+    publish(m, step.command);
   }
 
   void end_trial(const TrialRecord& r, const msg::TableState& m, const std::string& save_error) {
@@ -234,11 +235,12 @@ class StarKick {
 
   // Always answers the tick, so a lockstep control is never left waiting: the rod's new
   // command, or no rod at all (the last command stays in force).
-  void publish(uint64_t tick, const std::optional<control::RodCommand>& command) {
+  void publish(const msg::TableState& answered, const std::optional<control::RodCommand>& command) {
     msg::RodCommands out;
     out.table_id(o_.common.table_id);
     out.agent_id(name_);
-    out.tick(tick);
+    out.tick(answered.tick());
+    out.epoch(answered.epoch());
     if (command) out.rods().push_back(service::encode(kRod, *command));
     command_writer_.write(out);
   }

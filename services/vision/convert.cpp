@@ -23,6 +23,7 @@ std::optional<vision::Frame> frame_of(const msg::CameraFrame& m, cv::Size size, 
   f.index = m.frame_index();
   f.name = "frame " + std::to_string(m.frame_index());
   f.tick = m.tick();
+  f.epoch = m.epoch();
   f.last_in_tick = m.last_in_tick();
   return f;
 }
@@ -34,6 +35,7 @@ msg::BallEstimate ball_msg(const std::string& table_id, const vision::Frame& f,
   msg::BallEstimate b;
   b.table_id(table_id);
   b.tick(f.tick);
+  b.epoch(f.epoch);
   b.capture_time_s(f.capture_time_s);
   b.estimate_time_s(f.capture_time_s + predict_ahead_s);
   b.x_m(ahead.state[0]);

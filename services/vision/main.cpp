@@ -175,6 +175,7 @@ class Vision {
       msg::SimControl a = registration();
       a.kind(static_cast<uint8_t>(lockstep::Kind::Ack));
       a.tick(f.tick);
+      a.epoch(f.epoch);
       ack_writer_.write(a);
     }
     recorder_.record(f, t, loop_.pipeline().calibration());

@@ -159,6 +159,9 @@ void for_each_field(MatchSnapshot& s, Fn&& fn) {
   fn("phase", phase);
   fn("score0", s.score[0]);
   fn("score1", s.score[1]);
+  fn("table_score0", s.table_score[0]);
+  fn("table_score1", s.table_score[1]);
+  fn("table_epoch", s.table_epoch);
   fn("start_s", s.start_s);
   fn("phase_start_s", s.phase_start_s);
   fn("serve_due_s", s.serve_due_s);
@@ -310,17 +313,17 @@ Action Match::update(const TableModel& model, const TableState& state,
     schedule_serve(t + rules_.kickoff_delay_s, receiver, t, MatchPhase::Serving);
   }
 
-  // The table's score is the truth; a goal is whatever raised it.
+  // A goal is whatever raised the table's score; a table whose score fell (a reset, a
+  // simulator resumed from an older state) is followed without touching the match's count.
   int scorer = -1;
   for (int side = 0; side < kSides; ++side) {
-    while (state.score[side] > s_.score[side]) {
+    for (; state.score[side] > s_.table_score[side]; ++s_.table_score[side]) {
       ++s_.score[side];
       ++s_.goals;
       scorer = side;
       emit(MatchEventType::Goal, t, side);
     }
-    // A table reset to fewer goals: follow it rather than keep a score nobody sees.
-    if (state.score[side] < s_.score[side]) s_.score[side] = state.score[side];
+    s_.table_score[side] = state.score[side];
   }
   if (scorer >= 0) {
     if (rules_.first_to > 0 && std::max(s_.score[0], s_.score[1]) >= rules_.first_to) {

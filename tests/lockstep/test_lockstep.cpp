@@ -176,6 +176,34 @@ TEST_F(SideControlTest, ASilentPlayerIsGivenUpOnAfterTheTimeout) {
   EXPECT_FALSE(control.try_answer());
 }
 
+// A resumed simulator (epoch 1, its ticks from the saved 40 on, below the 60 answered): the
+// player's old answers do not answer the new run's ticks, its commands of the new epoch that
+// came before the new feedback are kept for it, the old run's are dropped as stale, and the
+// answer carries the new epoch.
+TEST_F(SideControlTest, ANewEpochRestartsThePlayersAnswers) {
+  control.on_player("p", Kind::Register, 1);
+  control.on_feedback(60, at(0.6), t0);
+  control.on_commands("p", 60, {});
+  ASSERT_TRUE(control.try_answer());
+  control.on_commands("p", 40, {{control::Role::Attack, power(0.5)}}, 1);  // heard it first
+  control.on_feedback(40, at(0.4), t0, 1);
+  const auto a = control.try_answer();
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->tick, 40u);
+  EXPECT_EQ(a->epoch, 1u);
+  EXPECT_FLOAT_EQ(a->motors[3].lateral.u, -0.5f);  // away: mirrored
+  control.on_commands("p", 61, {}, 0);  // the old run's, late: kept aside, answers nothing
+  control.on_feedback(41, at(0.41), t0, 1);
+  EXPECT_FALSE(control.try_answer());  // 41 waits for the player, whatever it answered before
+  control.on_commands("p", 41, {}, 1);
+  EXPECT_TRUE(control.try_answer());
+  // A simulator started afresh (same epoch, ticks from 0): a new run too; the old run's
+  // command is dropped then.
+  control.on_feedback(0, at(0), t0, 1);
+  EXPECT_FALSE(control.try_answer());
+  EXPECT_EQ(control.stale_commands(), 1u);
+}
+
 TEST_F(SideControlTest, ANewerTickReplacesAPendingOne) {
   control.on_player("p", Kind::Register, 1);
   control.on_feedback(7, at(0.07), t0);

@@ -21,7 +21,7 @@ TEST(Convert, AViewFromTheTopicEqualsTheInProcessView) {
       sim2d::place_ball(s, 0.21, -0.13, 1.5, -0.7);
     else
       s.ball.in_play = false;
-    const msg::TableState m = to_msg("t", 7, s, {});
+    const msg::TableState m = to_msg("t", 7, 3, s, {});
     for (int side : {0, 1}) {
       const control::PlayerView a = view_of(m, side), b = control::view_of(model, s, side);
       EXPECT_EQ(a.time_s, b.time_s);
@@ -44,7 +44,7 @@ TEST(Convert, MotorCommandsSurviveTheTopicAndBadPowersAreRefused) {
   control::SideMotors motors;
   motors.fill({sim2d::AxisCommand::hold_position(), sim2d::AxisCommand::power(-0.25)});
   motors[2].lateral = sim2d::AxisCommand::power(0.75);
-  msg::MotorCommand m = motor_msg("t", 1, 9, motors);
+  msg::MotorCommand m = motor_msg("t", 1, 9, 0, motors);
   std::string error;
   const auto back = decode_motors(m, &error);
   ASSERT_TRUE(back) << error;
@@ -55,7 +55,7 @@ TEST(Convert, MotorCommandsSurviveTheTopicAndBadPowersAreRefused) {
   m.rods()[1].rotary().u(std::nanf(""));
   EXPECT_FALSE(decode_motors(m, &error));
   EXPECT_EQ(error, "motor_command power nan is not in [-1, 1]");
-  m = motor_msg("t", 1, 9, motors);
+  m = motor_msg("t", 1, 9, 0, motors);
   m.rods()[0].lateral().hold(false);
   m.rods()[0].lateral().u(1.5f);
   EXPECT_FALSE(decode_motors(m, &error));

@@ -146,6 +146,69 @@ TEST_F(Match, KilledRefereeIsRestartedAndTheScoreIsKept) {
   EXPECT_EQ(log.find("writes failed so far"), std::string::npos) << log;
 }
 
+// kill -9 of foos-sim mid-match: the launcher restarts it, it resumes from its state file at
+// the saved tick, time and score under epoch 1 (saved after every goal, so no goal is lost and
+// none counted twice), the controls, players and referee follow the new epoch, and the match
+// ends with the referee's count; the recording shows both table runs.
+TEST_F(Match, KilledSimulatorResumesAtItsSavedTimeAndScore) {
+  ChildProcess cluster(up({"FIRST_TO=3", "TIME_LIMIT_S=900"}), out_ + "/up.log");
+  std::string log;
+  const std::regex goal("foos-referee: ([0-9.]+) s goal (home|away) \\((\\d+):(\\d+)\\)");
+  ASSERT_TRUE(eventually([&] { return std::regex_search(log = cluster.output(), goal); }, 90s))
+      << log;
+  const long long pid = number_after(log, "sim: started, pid ");
+  ASSERT_GT(pid, 0) << log;
+  ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0);
+  ASSERT_EQ(cluster.wait(180s), 0) << cluster.output();
+  log = cluster.output();
+  // The score the referee had counted when the simulator died: its last goal line before the
+  // simulator's resume line.
+  const size_t resumed_at = log.find("foos-sim: resumed at tick");
+  ASSERT_NE(resumed_at, std::string::npos) << log;
+  const std::string before = log.substr(0, resumed_at);
+  std::smatch m, last_goal;
+  for (auto it = std::sregex_iterator(before.begin(), before.end(), goal);
+       it != std::sregex_iterator(); ++it)
+    last_goal = *it;
+  ASSERT_FALSE(last_goal.empty()) << log;
+  const std::string after = log.substr(resumed_at);
+  ASSERT_TRUE(std::regex_search(after, m,
+                                std::regex("resumed at tick (\\d+), table time ([0-9.]+) s, "
+                                           "score (\\d+):(\\d+), as epoch 1")))
+      << log;
+  // The table went back no further than its last goal: the state saved right after the tick of
+  // the goal, which the referee reports at the next decision tick (at most 20 ms later).
+  EXPECT_EQ(m[3].str(), last_goal[3].str()) << log;
+  EXPECT_EQ(m[4].str(), last_goal[4].str()) << log;
+  EXPECT_GE(std::stod(m[2]), std::stod(last_goal[1]) - 0.02 - 1e-6) << log;
+  EXPECT_NE(after.find("foos-referee: the table resumed as epoch 1"), std::string::npos) << log;
+  // Nothing of the match's count lost or doubled: the final score is the goals counted.
+  std::smatch final_score;
+  ASSERT_TRUE(
+      std::regex_search(log, final_score, std::regex("final score: home (\\d+) : (\\d+) away")));
+  EXPECT_EQ(std::max(std::stoi(final_score[1]), std::stoi(final_score[2])), 3) << log;
+  size_t goals = 0;
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), goal); it != std::sregex_iterator();
+       ++it)
+    ++goals;
+  EXPECT_EQ(goals, static_cast<size_t>(std::stoi(final_score[1]) + std::stoi(final_score[2])))
+      << log;
+  EXPECT_TRUE(std::regex_search(log, std::regex("  sim +pid \\d+ .* restarts 1 "))) << log;
+  // The run ended: no state file left for the next match to resume.
+  EXPECT_FALSE(std::filesystem::exists(out_ + "/sim-t.state"));
+  // The recording holds table states of both epochs, the second starting at the resumed tick.
+  recording::RecordingReader reader(out_ + "/match-t.rec");
+  std::map<uint32_t, uint64_t> first_tick;
+  msg::TableState state;
+  for (recording::Sample s; reader.next(s);)
+    if (s.topic == bus::kTableStateTopic && recording::decode(s.cdr, state))
+      first_tick.try_emplace(state.epoch(), state.tick());
+  // The resumed run's first table state: its first decision tick (every 2nd tick).
+  ASSERT_EQ(first_tick.size(), 2u);
+  EXPECT_GE(first_tick[1], std::stoull(m[1]));
+  EXPECT_LE(first_tick[1], std::stoull(m[1]) + 1);
+}
+
 // deploy/clusters/match-vision.yaml: the simulator's camera -> foos-vision -> foos/ball ->
 // the players, who never see the true ball. The match plays to its end, the vision sees the
 // ball in most frames, and (in lockstep) nearly every decision had its tick's estimate.

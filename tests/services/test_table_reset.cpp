@@ -63,7 +63,7 @@ TEST_F(TableResetTest, HoldsUntilTheLatestResetsEventAndSendsItAgainMeanwhile) {
       service::registration("t1", "foos-agent.home", lockstep::Role::Player, 0, 2);
   service::TableReset reset(writer, 0.5);
   EXPECT_FALSE(reset.pending());
-  reset.send(service::reset_message(registration, s, 10), 0.10);
+  reset.send(service::reset_message(registration, s, 10, 0), 0.10);
   EXPECT_TRUE(reset.pending());
   ASSERT_TRUE(testing::eventually([&] { return sent_ticks().size() == 1; }, 5s));
   {

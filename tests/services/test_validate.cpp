@@ -37,7 +37,7 @@ TEST(Validate, EveryStateOfASimulatedTableIsValid) {
     if (!s.ball.in_play) sim2d::place_ball(s, 0.0, 0.0, 2.0 * u(rng), 2.0 * u(rng));
     sim2d::step(model, s, m, &events);
     if (k % 20 != 0) continue;
-    const msg::TableState msg = to_msg("t", k, s, events);
+    const msg::TableState msg = to_msg("t", k, 0, s, events);
     with_events += !events.empty();
     events.clear();
     const Verdict v = validate(msg);
@@ -47,7 +47,7 @@ TEST(Validate, EveryStateOfASimulatedTableIsValid) {
   EXPECT_EQ(states, 1000);
   EXPECT_GT(with_events, 10);
   // Every event type the simulator has, the service's Reset included.
-  msg::TableState one = to_msg("t", 1, s, {});
+  msg::TableState one = to_msg("t", 1, 0, s, {});
   for (int type = 0; type <= static_cast<int>(sim2d::EventType::Reset); ++type)
     one.events().push_back([&] {
       msg::SimEvent e;
@@ -60,7 +60,7 @@ TEST(Validate, EveryStateOfASimulatedTableIsValid) {
 
 TEST(Validate, ForgedTableStatesAreRefusedWithTheirKindAndField) {
   const sim2d::TableModel model = sim2d::build_model(sim2d::TableConfig::defaults());
-  const msg::TableState good = to_msg("t", 2, sim2d::initial_state(model), {});
+  const msg::TableState good = to_msg("t", 2, 0, sim2d::initial_state(model), {});
   ASSERT_TRUE(validate(good).accepted());
   auto refused = [&](auto&& forge, const std::string& kind, const std::string& field) {
     msg::TableState m = good;

@@ -167,7 +167,7 @@ TEST_F(WireFuzz, MalformedSamplesOnEveryTopicAreCountedAndNoServiceDies) {
 
   // Good samples of each type and the same with a boolean flipped (none in three types).
   msg::TableState ts = service::to_msg(
-      t, 2, sim2d::initial_state(sim2d::build_model(sim2d::TableConfig::defaults())), {});
+      t, 2, 0, sim2d::initial_state(sim2d::build_model(sim2d::TableConfig::defaults())), {});
   msg::TableState ts_b = ts;
   ts_b.rods()[0].lateral().holding(!ts.rods()[0].lateral().holding());
   msg::MotorCommand mc;

@@ -49,7 +49,7 @@ TEST_F(SimLoopTest, LockstepStepsATickOnceItsLastAnswerIsIn) {
   EXPECT_EQ(published, (std::vector<uint64_t>{0}));
   l.advance();  // tick 0 not answered
   EXPECT_EQ(table.tick(), 0u);
-  table.on_motor(0, {}, 0);
+  table.on_motor(0, {}, 0, 0);
   now += std::chrono::microseconds(150);
   l.advance();
   EXPECT_EQ(table.tick(), 1u);

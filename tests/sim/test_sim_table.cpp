@@ -59,7 +59,7 @@ TEST_F(SimTableTest, ATickWaitsForControlsAndTheRefereeNotForPlayers) {
   EXPECT_EQ(logs.size(), 3u);
   table.begin_tick();
   EXPECT_FALSE(table.answered());
-  table.on_motor(0, {}, 0);
+  table.on_motor(0, {}, 0, 0);
   EXPECT_FALSE(table.answered());
   table.on_control(message("ref", Kind::Ack, Role::Referee, 0));
   EXPECT_TRUE(table.answered());
@@ -206,7 +206,7 @@ TEST_F(SimTableTest, ASilentSidesRodsHoldAfterTheDrivesWatchdog) {
   control::SideMotors spin;
   spin.fill({sim2d::AxisCommand::hold_position(), sim2d::AxisCommand::power(0.5)});
   const int rod = 1;  // home.defense
-  table.on_motor(0, spin, 0);
+  table.on_motor(0, spin, 0, 0);
   for (int i = 0; i < 4; ++i) tick();
   // After the 10 ms latency, the setpoint's 5 ms lag leaves 40 rad/s within 0.25 % after 30 ms
   // (1 - exp(-6)); the 4000 rad/s^2 acceleration limit is no bound at that pace.

@@ -25,11 +25,12 @@ void axis_from(const msg::AxisState& m, sim2d::AxisState& a) {
 
 }  // namespace
 
-msg::TableState to_msg(const std::string& table_id, uint64_t tick, const sim2d::TableState& s,
-                       const std::vector<sim2d::Event>& events) {
+msg::TableState to_msg(const std::string& table_id, uint64_t tick, uint32_t epoch,
+                       const sim2d::TableState& s, const std::vector<sim2d::Event>& events) {
   msg::TableState m;
   m.table_id(table_id);
   m.tick(tick);
+  m.epoch(epoch);
   m.time_s(s.time_s);
   msg::BallState b;
   b.x_m(s.ball.x_m);
@@ -60,11 +61,12 @@ msg::TableState to_msg(const std::string& table_id, uint64_t tick, const sim2d::
   return m;
 }
 
-msg::RodFeedback feedback_msg(const std::string& table_id, uint64_t tick,
+msg::RodFeedback feedback_msg(const std::string& table_id, uint64_t tick, uint32_t epoch,
                               const sim2d::TableState& s) {
   msg::RodFeedback m;
   m.table_id(table_id);
   m.tick(tick);
+  m.epoch(epoch);
   m.time_s(s.time_s);
   for (int r = 0; r < sim2d::kRods; ++r) {
     m.lateral_m()[r] = s.rods[r].lateral.position;
@@ -83,12 +85,13 @@ control::TableFeedback feedback_of(const msg::RodFeedback& m) {
   return f;
 }
 
-msg::MotorCommand motor_msg(const std::string& table_id, int side, uint64_t tick,
+msg::MotorCommand motor_msg(const std::string& table_id, int side, uint64_t tick, uint32_t epoch,
                             const control::SideMotors& motors) {
   msg::MotorCommand out;
   out.table_id(table_id);
   out.side(static_cast<uint8_t>(side));
   out.tick(tick);
+  out.epoch(epoch);
   auto axis = [](const sim2d::AxisCommand& a) {
     msg::AxisDrive d;
     d.hold(a.hold);

@@ -54,7 +54,7 @@ void PlayerInput::on_state(const msg::TableState& in) {
     state = &merged;
   }
   const msg::TableState& m = *state;
-  if (vision_ && !(ball_ && ball_->tick() == m.tick())) {
+  if (vision_ && !(ball_ && ball_->tick() == m.tick() && ball_->epoch() == m.epoch())) {
     // The tracker's estimate of this tick is still on its way (or there is none: a real
     // camera's have tick 0, and then the latest is used at once).
     if (!ball_ || ball_->tick() != 0) {
@@ -71,7 +71,7 @@ void PlayerInput::on_ball(const msg::BallEstimate& b) {
   std::lock_guard lock(mutex_);
   if (stopped_) return;
   ball_ = b;
-  if (waiting_ && waiting_->tick() == b.tick()) decide_waiting();
+  if (waiting_ && waiting_->tick() == b.tick() && waiting_->epoch() == b.epoch()) decide_waiting();
 }
 
 void PlayerInput::poll(Clock::time_point now) {

@@ -75,6 +75,10 @@ void Roster::remove(const std::string& id) {
   agents_.erase(id);
 }
 
+void Roster::restart() {
+  for (auto& [id, a] : agents_) a.answered_tick = kNever, a.lost = false;
+}
+
 AckResult Roster::ack(const std::string& id, uint64_t tick, uint64_t current_tick) {
   auto it = agents_.find(id);
   if (it == agents_.end()) return AckResult::Unknown;

@@ -15,13 +15,37 @@ void SideControl::on_player(const std::string& agent_id, Kind kind, uint32_t per
 }
 
 void SideControl::on_commands(const std::string& agent_id, uint64_t tick,
-                              const std::vector<RoleCommand>& commands) {
+                              const std::vector<RoleCommand>& commands, uint32_t epoch) {
+  if (epoch != epoch_) {
+    if (early_.size() == kMaxEarly) {
+      early_.erase(early_.begin());
+      ++stale_commands_;
+    }
+    early_.push_back({agent_id, tick, epoch, commands});
+    return;
+  }
   roster_.answer(agent_id, tick);
   for (const RoleCommand& c : commands) commands_[static_cast<int>(c.role)] = c.command;
 }
 
 void SideControl::on_feedback(uint64_t tick, const control::TableFeedback& feedback,
-                              Clock::time_point now) {
+                              Clock::time_point now, uint32_t epoch) {
+  // A new epoch, or ticks that went back within one (a simulator started afresh, without a
+  // state file): a new table run, whose ticks nothing answered before answers.
+  if (epoch != epoch_ || tick < last_tick_) {
+    epoch_ = epoch;
+    roster_.restart();
+    commands_ = {};
+    pending_.reset();
+    std::vector<Early> early;
+    early.swap(early_);
+    for (const Early& e : early)
+      if (e.epoch == epoch)
+        on_commands(e.agent_id, e.tick, e.commands, e.epoch);
+      else
+        ++stale_commands_;
+  }
+  last_tick_ = tick;
   pending_ = Pending{tick, feedback, now};
 }
 
@@ -29,6 +53,7 @@ std::optional<SideControl::Answer> SideControl::try_answer() {
   if (!pending_ || !roster_.answered(pending_->tick)) return std::nullopt;
   Answer a;
   a.tick = pending_->tick;
+  a.epoch = epoch_;
   a.time_s = pending_->feedback.time_s;
   for (int role = 0; role < control::kRodsPerSide; ++role) {
     if (!commands_[role]) continue;

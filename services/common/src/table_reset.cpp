@@ -6,10 +6,11 @@
 namespace foos::service {
 
 msg::SimControl reset_message(const msg::SimControl& registration, const sim2d::TableState& s,
-                              uint64_t tick) {
+                              uint64_t tick, uint32_t epoch) {
   msg::SimControl c = registration;
   c.kind(static_cast<uint8_t>(lockstep::Kind::Ack));
   c.tick(tick);
+  c.epoch(epoch);
   c.action(static_cast<uint8_t>(lockstep::Action::Reset));
   c.ball_in_play(s.ball.in_play);
   c.x_m(s.ball.x_m);

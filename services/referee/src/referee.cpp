@@ -22,20 +22,42 @@ Referee::Referee(const sim2d::TableModel& model, const sim2d::MatchRules& rules,
       match_(resumed ? sim2d::Match(rules, *resumed) : sim2d::Match(rules)),
       resumed_(resumed.has_value()) {}
 
-Decision Referee::on_state(uint64_t tick, const sim2d::TableState& state,
+Decision Referee::on_state(uint64_t tick, uint32_t epoch, const sim2d::TableState& state,
                            const std::vector<sim2d::Event>& events) {
   Decision d;
   d.tick = tick;
+  d.epoch = epoch;
   if (match_.ended()) return d;
-  // A saved state younger than the table's clock is another run's (an aborted match whose
-  // simulator was restarted too): start afresh.
-  if (resumed_ && state.time_s + 1e-9 < match_.snapshot().phase_start_s) {
-    d.lines.push_back("the saved state is from another run (table time " +
-                      std::to_string(state.time_s) + " s < " +
-                      std::to_string(match_.snapshot().phase_start_s) + " s): a new match");
-    match_ = sim2d::Match(rules_);
+  const sim2d::MatchSnapshot& saved = match_.snapshot();
+  if (resumed_) {
+    // A saved state of this table run younger than the table's clock, or of a later run than
+    // the table's, is another run's (an aborted match whose simulator started afresh): a new
+    // match. A later run of the table than the saved one resumed while this referee was down.
+    const bool younger = epoch == saved.table_epoch && state.time_s + 1e-9 < saved.phase_start_s;
+    if (younger || epoch < saved.table_epoch) {
+      d.lines.push_back("the saved state is from another run (table epoch " +
+                        std::to_string(epoch) + ", time " + std::to_string(state.time_s) +
+                        " s; saved: epoch " + std::to_string(saved.table_epoch) + ", " +
+                        std::to_string(saved.phase_start_s) + " s): a new match");
+      match_ = sim2d::Match(rules_);
+      match_.set_table_epoch(epoch);
+    }
+    seen_ = true;
   }
   resumed_ = false;
+  if (!seen_) {
+    match_.set_table_epoch(epoch);
+    seen_ = true;
+  }
+  if (epoch != match_.snapshot().table_epoch) {
+    d.lines.push_back("the table resumed as epoch " + std::to_string(epoch) + " at tick " +
+                      std::to_string(tick) + ", table time " + std::to_string(state.time_s) +
+                      " s, its score " + std::to_string(state.score[0]) + ":" +
+                      std::to_string(state.score[1]) + "; the match's " + score_text() + " stands");
+    match_.set_table_epoch(epoch);
+    events_.clear();  // the old run's
+    d.changed = true;
+  }
   events_.insert(events_.end(), events.begin(), events.end());
   if (tick % static_cast<uint64_t>(decision_ticks_) != 0) return d;
   const sim2d::MatchPhase phase = match_.phase();
@@ -43,7 +65,7 @@ Decision Referee::on_state(uint64_t tick, const sim2d::TableState& state,
   d.action = match_.update(model_, state, events_);
   events_.clear();
   // Match::events() holds this update's events only.
-  d.changed = !match_.events().empty() || match_.phase() != phase ||
+  d.changed = d.changed || !match_.events().empty() || match_.phase() != phase ||
               d.action.kind != sim2d::Action::Kind::None;
   for (const sim2d::MatchEvent& e : match_.events()) d.lines.push_back(sim2d::describe(e));
   d.ended = match_.ended();

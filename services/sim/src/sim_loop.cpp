@@ -13,6 +13,8 @@ const SimLoopConfig& checked(const SimLoopConfig& c) {
   if (!c.clock) throw std::invalid_argument("SimLoopConfig.clock: empty");
   if (!(std::isfinite(c.lockstep_timeout_s) && c.lockstep_timeout_s > 0))
     throw std::invalid_argument("SimLoopConfig.lockstep_timeout_s: must be > 0");
+  if (!(std::isfinite(c.save_every_s) && c.save_every_s >= 0))
+    throw std::invalid_argument("SimLoopConfig.save_every_s: must be >= 0");
   if (!(std::isfinite(c.duration_s) && c.duration_s >= 0))
     throw std::invalid_argument("SimLoopConfig.duration_s: must be >= 0");
   if (c.decision_ticks < 1)
@@ -63,6 +65,10 @@ bool SimLoop::end_tick() {
   const bool decision = table_.tick() % static_cast<uint64_t>(config_.decision_ticks) == 0;
   (decision ? decision_waits_us_ : tick_waits_us_).push_back(us);
   table_.end_tick();
+  if (on_save && table_.save_due(config_.save_every_s)) {
+    on_save(table_.saved());
+    table_.saved_now();
+  }
   if (config_.duration_s > 0 && table_.state().time_s >= config_.duration_s - 1e-9)
     finished_ = true;
   return !finished_;
@@ -71,6 +77,7 @@ bool SimLoop::end_tick() {
 void SimLoop::start() {
   if (started_ || finished_) return;
   started_ = true;
+  first_tick_ = table_.tick();
   publish();
 }
 
@@ -104,7 +111,7 @@ void SimLoop::step() {
 }
 
 std::string SimLoop::summary(double wall_s) const {
-  const double ticks = static_cast<double>(table_.tick());
+  const double ticks = static_cast<double>(table_.tick() - first_tick_);
   char line[256];
   std::snprintf(line, sizeof line,
                 "lockstep: %.0f ticks/s, %.0f decision ticks/s; wait per decision tick median "

@@ -46,7 +46,16 @@ void SimTable::log(const std::string& line) const {
   if (on_log) on_log(line);
 }
 
-void SimTable::on_motor(int side, const control::SideMotors& motors, uint64_t tick) {
+void SimTable::on_motor(int side, const control::SideMotors& motors, uint64_t tick,
+                        uint32_t epoch) {
+  if (epoch != epoch_)
+    return drop("stale", "motor_command of side " + std::to_string(side) + " for epoch " +
+                             std::to_string(epoch) + " tick " + std::to_string(tick) +
+                             " (the table is at epoch " + std::to_string(epoch_) + ")");
+  if (tick > tick_)
+    return drop("ahead of the table", "motor_command of side " + std::to_string(side) +
+                                          " for tick " + std::to_string(tick) + " > current " +
+                                          std::to_string(tick_));
   motors_.set_side(side, motors, state_.time_s);
   roster_.answer_all(Role::Control, side, tick);
 }
@@ -72,6 +81,10 @@ void SimTable::on_control(const ControlMessage& c, Via via) {
   if (*kind == Kind::Pause) paused_ = true;
   if (*kind == Kind::Resume) paused_ = false;
   if (*kind != Kind::Ack) return;
+  if (c.epoch != epoch_)
+    return drop("stale", "ack of " + c.agent_id + " for epoch " + std::to_string(c.epoch) +
+                             " tick " + std::to_string(c.tick) + " (the table is at epoch " +
+                             std::to_string(epoch_) + ")");
   switch (roster_.ack(c.agent_id, c.tick, tick_)) {
     case lockstep::AckResult::Future:  // an ack of a tick this simulator did not publish
       return drop("ahead of the table", "sim_control ack of tick " + std::to_string(c.tick) +
@@ -149,12 +162,52 @@ void SimTable::end_tick() {
   if (!paused_) {
     // A motor driver's own watchdog: a side whose control went silent holds its rods.
     motors_.expire(state_.time_s);
+    const size_t first_new = events_.size();
     for (int i = 0; i < config_.tick_steps; ++i) {
       sim2d::step(model_, state_, motors_.commands(), &events_);
       if (camera_ && state_.time_s >= next_frame_s_ - 1e-9) capture();
     }
+    for (size_t i = first_new; i < events_.size(); ++i)
+      goal_unsaved_ |= events_[i].type == sim2d::EventType::Goal;
   }
   ++tick_;
+}
+
+SimTable::Saved SimTable::saved() const {
+  Saved s;
+  s.epoch = epoch_;
+  s.tick = tick_;
+  s.model_seed = model_.seed;
+  s.paused = paused_;
+  s.frame_index = frame_index_;
+  s.next_frame_s = next_frame_s_;
+  s.state = state_;
+  return s;
+}
+
+void SimTable::resume(const Saved& s) {
+  if (s.model_seed != model_.seed)
+    throw std::invalid_argument("the saved table has seed " + std::to_string(s.model_seed) +
+                                ", this one " + std::to_string(model_.seed) +
+                                " (its figures' mechanical errors differ)");
+  epoch_ = s.epoch + 1;
+  tick_ = s.tick;
+  paused_ = s.paused;
+  frame_index_ = s.frame_index;
+  next_frame_s_ = s.next_frame_s;
+  state_ = s.state;
+  events_.clear();
+  frames_.clear();
+  motors_.hold_all();
+  saved_time_s_ = state_.time_s;
+  goal_unsaved_ = false;
+  log("resumed at tick " + std::to_string(tick_) + ", table time " + std::to_string(state_.time_s) +
+      " s, score " + std::to_string(state_.score[0]) + ":" + std::to_string(state_.score[1]) +
+      ", as epoch " + std::to_string(epoch_));
+}
+
+bool SimTable::save_due(double every_s) const {
+  return goal_unsaved_ || (every_s > 0 && state_.time_s - saved_time_s_ >= every_s - 1e-9);
 }
 
 // A frame whose exposure ends now.

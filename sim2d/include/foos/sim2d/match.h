@@ -87,11 +87,15 @@ struct Action {
 // it after a restart: Match(rules, snapshot) continues exactly where snapshot() was taken.
 struct MatchSnapshot {
   MatchPhase phase = MatchPhase::Waiting;
-  std::array<int, kSides> score{0, 0};  // as the table counted it
-  double start_s = 0;                   // table time of the first update
-  double phase_start_s = 0;             // table time the phase began
-  double serve_due_s = 0;               // Serving/GoalPause: when the serve is asked
-  bool serve_asked = false;             // Serving: asked, not yet seen in play
+  std::array<int, kSides> score{0, 0};  // the match's: each goal the table's score rose by
+  // The table's score at the last update: a rise over it is a goal, a fall (a reset, or a
+  // simulator resumed from an older state) changes nothing of the match's score.
+  std::array<int, kSides> table_score{0, 0};
+  uint32_t table_epoch = 0;  // the table run table_score was seen in (TableState.epoch)
+  double start_s = 0;        // table time of the first update
+  double phase_start_s = 0;  // table time the phase began
+  double serve_due_s = 0;    // Serving/GoalPause: when the serve is asked
+  bool serve_asked = false;  // Serving: asked, not yet seen in play
   double serve_asked_s = 0;
   Action serve;              // the serve asked (or to ask, once due)
   int next_receiver = 0;     // side of the next serve
@@ -131,6 +135,11 @@ class Match {
   bool ended() const { return s_.phase == MatchPhase::Ended; }
   const MatchRules& rules() const { return rules_; }
   const MatchSnapshot& snapshot() const { return s_; }
+  // The table's states come from its run `epoch` from now on (a simulator that resumed from its
+  // state file). Its score is judged as ever: a fall (an older saved state) is followed and the
+  // match's count stands; a rise over the last score seen (a goal the table saved and was
+  // killed before it told) is a goal.
+  void set_table_epoch(uint32_t epoch) { s_.table_epoch = epoch; }
 
  private:
   void enter(MatchPhase phase, double t_s);

@@ -26,9 +26,10 @@ struct Frame {
   uint64_t index = 0;         // 0, 1, 2, ... in the source's order (or the sender's number)
   // Which frame it is, for the CSV and messages: the file name for images, "frame N" else.
   std::string name;
-  // Lockstep: the simulator's tick that carried the frame (0: none), and whether it was the
-  // tick's last frame (the one the simulator waits an ack for).
+  // Lockstep: the simulator's tick (and its epoch) that carried the frame (0: none), and
+  // whether it was the tick's last frame (the one the simulator waits an ack for).
   uint64_t tick = 0;
+  uint32_t epoch = 0;
   bool last_in_tick = false;
 };
 

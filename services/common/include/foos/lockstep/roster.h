@@ -56,6 +56,9 @@ class Roster {
   // the agent's answers.
   bool add(const std::string& id, Role role, int side, uint32_t period_ticks);
   void remove(const std::string& id);
+  // The table began a new epoch (a resumed simulator: its ticks start again from the saved
+  // one): every agent owes from there, nothing it answered before counts, none is lost.
+  void restart();
 
   // `id` answered `tick` while the current tick is `current_tick`; a counted answer clears lost.
   AckResult ack(const std::string& id, uint64_t tick, uint64_t current_tick);

@@ -18,17 +18,17 @@
 
 namespace foos::service {
 
-// Simulator state -> topic, with the events since the last published state.
-msg::TableState to_msg(const std::string& table_id, uint64_t tick, const sim2d::TableState& state,
-                       const std::vector<sim2d::Event>& events);
-msg::RodFeedback feedback_msg(const std::string& table_id, uint64_t tick,
+// Simulator state at (tick, epoch) -> topic, with the events since the last published state.
+msg::TableState to_msg(const std::string& table_id, uint64_t tick, uint32_t epoch,
+                       const sim2d::TableState& state, const std::vector<sim2d::Event>& events);
+msg::RodFeedback feedback_msg(const std::string& table_id, uint64_t tick, uint32_t epoch,
                               const sim2d::TableState& state);
 // Topic -> the encoders' reading the controllers take.
 control::TableFeedback feedback_of(const msg::RodFeedback& m);
 // A side's motor commands (table frame, by role) -> topic, and back: nothing, with the reason
 // in *error, for a sample of another side or with a power that is not a finite number in
 // [-1, 1].
-msg::MotorCommand motor_msg(const std::string& table_id, int side, uint64_t tick,
+msg::MotorCommand motor_msg(const std::string& table_id, int side, uint64_t tick, uint32_t epoch,
                             const control::SideMotors& motors);
 std::optional<control::SideMotors> decode_motors(const msg::MotorCommand& m, std::string* error);
 // Topic -> a side's view (ground truth: the table's own ball), as view_of gives in process.

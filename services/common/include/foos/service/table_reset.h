@@ -20,9 +20,9 @@ namespace foos::service {
 using SimControlWriter = bus::Writer<msg::SimControl, msg::SimControlPubSubType>;
 
 // A reset to `state` (its ball, in play or not, and every rod's position and angle) from the
-// agent `registration` names, acking `tick`.
+// agent `registration` names, acking (`tick`, `epoch`).
 msg::SimControl reset_message(const msg::SimControl& registration, const sim2d::TableState& state,
-                              uint64_t tick);
+                              uint64_t tick, uint32_t epoch);
 
 class TableReset {
  public:

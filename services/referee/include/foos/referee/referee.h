@@ -2,8 +2,11 @@
 // state at a time. It keeps the table's events until a decision tick, decides there (serve,
 // re-serve a stuck ball, end the match), says what the simulator must do in its ack and
 // whether the match state changed (to be saved and published before the ack). A referee
-// restarted from its state file checks it against the table's clock first: a saved state
-// younger than the table is another run's, and the match starts afresh. foos-referee binds it
+// restarted from its state file checks it against the table first: a saved state of the same
+// table run (epoch) younger than the table's clock, or of a later run than the table's, is
+// another run's, and the match starts afresh. A table that resumed from its own state file
+// (a new epoch, docs/spec.md 5.2) is followed: the referee's count stands, and goals are the
+// rises of the table's score over the last one seen (sim2d::Match). foos-referee binds it
 // to foos/table_state, foos/sim_control and foos/match; tests drive it directly.
 #pragma once
 
@@ -20,6 +23,7 @@ namespace foos::referee {
 struct Decision {
   bool decided = false;            // a decision tick of a match that had not ended: ack it
   uint64_t tick = 0;               // ack this tick...
+  uint32_t epoch = 0;              // ...of this epoch...
   sim2d::Action action;            // ...with this action
   bool changed = false;            // the match state changed: save and publish it before the ack
   bool ended = false;              // the match ended at this tick
@@ -33,10 +37,10 @@ class Referee {
   Referee(const sim2d::TableModel& model, const sim2d::MatchRules& rules, int decision_ticks,
           const std::optional<sim2d::MatchSnapshot>& resumed = std::nullopt);
 
-  // One table state of this table, with the events since the one before. Decided on decision
-  // ticks (tick % decision_ticks == 0) until the match ended; on other ticks the events wait
-  // for the next decision tick.
-  Decision on_state(uint64_t tick, const sim2d::TableState& state,
+  // One table state of this table at (tick, epoch), with the events since the one before.
+  // Decided on decision ticks (tick % decision_ticks == 0) until the match ended; on other
+  // ticks the events wait for the next decision tick. The ack is for the same epoch.
+  Decision on_state(uint64_t tick, uint32_t epoch, const sim2d::TableState& state,
                     const std::vector<sim2d::Event>& events);
 
   const sim2d::Match& match() const { return match_; }
@@ -49,7 +53,8 @@ class Referee {
   sim2d::MatchRules rules_;
   int decision_ticks_;
   sim2d::Match match_;
-  bool resumed_;  // restored from a saved state, not yet checked against the table
+  bool resumed_;       // restored from a saved state, not yet checked against the table
+  bool seen_ = false;  // a table state arrived (its epoch is the match's table_epoch)
   std::vector<sim2d::Event> events_;
 };
 

@@ -34,6 +34,9 @@ struct SimLoopConfig {
   double lockstep_timeout_s = 1.0;  // wall time an agent may take to answer a tick
   double duration_s = 0;            // stop after this much table time (0: never)
   int decision_ticks = 2;           // for the statistics: decision ticks and the others
+  // With SimLoop::on_save set: a state file after every goal and every save_every_s of table
+  // time (0: after goals only).
+  double save_every_s = 1.0;
   // The wall clock (tests give their own).
   std::function<std::chrono::steady_clock::time_point()> clock = std::chrono::steady_clock::now;
 };
@@ -47,6 +50,10 @@ class SimLoop {
   SimLoop(SimTable& table, const SimLoopConfig& config,
           std::function<void(const SimTable::TickStart&)> publish,
           std::function<void(const std::string&)> log);
+
+  // Called between ticks when a save is due (SimTable::save_due), with what to save; the
+  // tick it holds is the next to be published. Empty: nothing is saved.
+  std::function<void(const SimTable::Saved&)> on_save;
 
   // Publishes the first tick.
   void start();
@@ -85,6 +92,7 @@ class SimLoop {
   std::function<void(const std::string&)> log_;
   bool started_ = false, finished_ = false;
   uint64_t published_ = 0;
+  uint64_t first_tick_ = 0;  // the table's tick at start (a resumed table's is not 0)
   Clock::time_point published_at_;
   std::vector<double> decision_waits_us_, tick_waits_us_;
 };

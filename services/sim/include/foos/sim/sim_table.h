@@ -31,6 +31,7 @@ struct ControlMessage {
   uint8_t side = lockstep::kNoSide;
   uint32_t period_ticks = 1;
   uint64_t tick = 0;
+  uint32_t epoch = 0;  // an ack's: the epoch of its tick
   uint8_t action = 0;
   double x_m = 0, y_m = 0, vx_mps = 0, vy_mps = 0;
   bool ball_in_play = false;
@@ -67,20 +68,48 @@ class SimTable {
   std::function<void(const char* kind, const std::string& detail)> on_drop;
   std::function<void(const std::string& line)> on_log;
 
-  // A side's motor commands (table frame, by role) answering `tick`: the side's control
-  // answered it.
-  void on_motor(int side, const control::SideMotors& motors, uint64_t tick);
+  // A side's motor commands (table frame, by role) answering (`tick`, `epoch`): the side's
+  // control answered it. Commands of another epoch are stale (a run before this simulator's
+  // resume: dropped as "stale", not obeyed); a tick ahead of the table is dropped as such.
+  void on_motor(int side, const control::SideMotors& motors, uint64_t tick, uint32_t epoch);
   // The topic a message came on: registrations, unregistrations, pause and resume on
   // foos/sim_control, acks on foos/lockstep_ack (docs/spec.md); a message on the wrong one is
   // dropped. Any: either (tests, in-process use).
   enum class Via { Any, SimControl, LockstepAck };
   // A sim_control or lockstep_ack message (of this table). Any message but Unregister
   // registers its agent; an ack counts once and carries its action, refused when the ball
-  // would be placed outside the field, not finite or faster than 20 m/s.
+  // would be placed outside the field, not finite or faster than 20 m/s. An ack of another
+  // epoch is stale: dropped, its action not taken.
   void on_control(const ControlMessage& message, Via via = Via::Any);
 
   // The tick being published, answered and stepped (0 at the start).
   uint64_t tick() const { return tick_; }
+  // The table run the ticks count in: 0 for a fresh table, the saved epoch + 1 after a resume
+  // (docs/spec.md 5.2). Every sample the simulator publishes carries it, every answer echoes it.
+  uint32_t epoch() const { return epoch_; }
+
+  // Everything a restarted simulator needs to go on where this one was: its state file
+  // (sim/state_file.h). Taken between ticks.
+  struct Saved {
+    uint32_t epoch = 0;
+    uint64_t tick = 0;
+    uint64_t model_seed = 0;  // the table's mechanical errors: a resume needs the same seed
+    bool paused = false;
+    uint64_t frame_index = 0;  // the simulated camera's next frame and when it falls due
+    double next_frame_s = 0;
+    sim2d::TableState state;
+  };
+  Saved saved() const;
+  // Goes on from `saved` (taken by a simulator of the same table and seed) at its tick and
+  // table state, under epoch saved.epoch + 1; the roster is kept (agents register again when
+  // they see this simulator), the drives hold until the first motor commands, frames that were
+  // rendered and not yet published are lost. Throws std::invalid_argument for another seed.
+  void resume(const Saved& saved);
+  // Whether a state file should be written after the tick just stepped: a goal was scored in
+  // it (the score must survive a restart), or every_s of table time passed since the last
+  // save() (0: only goals). saved_now() marks the save.
+  bool save_due(double every_s) const;
+  void saved_now() { saved_time_s_ = state_.time_s, goal_unsaved_ = false; }
   // Starts the current tick: whether its table_state is due (every state_ticks-th tick), the
   // events since the last table_state when it is, and the camera frames whose latency has
   // passed (tick_has_frames() says whether there are any, which a sensor must answer).
@@ -123,6 +152,9 @@ class SimTable {
   lockstep::Roster roster_{
       {lockstep::Role::Control, lockstep::Role::Referee, lockstep::Role::Sensor}};
   uint64_t tick_ = 0;
+  uint32_t epoch_ = 0;
+  double saved_time_s_ = 0;    // table time of the last save
+  bool goal_unsaved_ = false;  // a goal since the last save
   bool paused_ = false;
   std::optional<vision::SimCamera> camera_;
   std::deque<CapturedFrame> frames_;  // rendered, latency not yet passed

@@ -2,6 +2,7 @@
 // calibration of Foos is replaced by write_file_atomically.
 #pragma once
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -25,5 +26,8 @@ enum class Sync { Durable, ProcessKillOnly };
 // FileWriteError names the path, the step and the system's reason.
 void write_file_atomically(const std::string& path, std::string_view bytes,
                            Sync sync = Sync::Durable);
+
+// The CRC-32 of zlib and PNG (polynomial 0xEDB88320): the check sum of Foos' file formats.
+uint32_t crc32(std::string_view data);
 
 }  // namespace foos::config
