@@ -27,6 +27,7 @@ services:
               "--clock", "${CLOCK:-lockstep}",
               "--wait-agents", "3", "--wait-readers", "4",
               "--state-file", "out/sim-${TABLE_ID:-table-1}.state"]
+    restart: on-failure  # it resumes from its state file
     volumes:
       - "${OUT:-../out}:/foos/out"  # its state file, to resume from after a crash
 
@@ -34,6 +35,7 @@ services:
     <<: *foos
     command: ["foos-recorder", "--table-id", "${TABLE_ID:-table-1}",
               "--out", "out/match-${TABLE_ID:-table-1}.rec"]
+    restart: on-failure  # it appends a segment to the file it left
     volumes:
       - "${OUT:-../out}:/foos/out"  # the recording lands in the repository's out/
 

@@ -31,12 +31,11 @@ cluster:
                 "--clock", "${CLOCK}",
                 "--wait-agents", "4", "--wait-readers", "4",
                 "--camera", "${CAMERA}", "--state-file", "${OUT}/sim-${TABLE_ID}.state"]
-    # Started early so that it sees the match from the first tick. A restart would write a new
-    # file over the old one, so a crashed recorder stays down.
+    # Started early so that it sees the match from the first tick. A crashed recorder is
+    # restarted and appends a new segment to the file it left (the gap is reported).
     - name: recorder
       command: ["${FOOS_BIN}/foos-recorder", "--table-id", "${TABLE_ID}",
                 "--out", "${OUT}/match-${TABLE_ID}.rec"]
-      restart: never
     - name: vision
       command: ["${FOOS_BIN}/foos-vision", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--source", "dds", "--sim-camera", "${CAMERA}"]

@@ -55,6 +55,8 @@ int info(const std::string& file) {
     uint32_t epoch;
     uint64_t first_tick, last_tick;
     double first_s, last_s;
+    uint64_t states = 0;
+    uint64_t step = 0;  // the smallest tick step between its states (the table_state period)
   };
   std::vector<Run> runs;
   msg::TableState state;
@@ -65,14 +67,28 @@ int info(const std::string& file) {
     if (s.topic != bus::kTableStateTopic || !recording::decode(s.cdr, state)) continue;
     if (runs.empty() || state.epoch() != runs.back().epoch || state.tick() < runs.back().last_tick)
       runs.push_back({state.epoch(), state.tick(), state.tick(), state.time_s(), state.time_s()});
-    runs.back().last_tick = state.tick();
-    runs.back().last_s = state.time_s();
+    Run& run = runs.back();
+    const uint64_t step = state.tick() - run.last_tick;
+    if (step > 0 && (run.step == 0 || step < run.step)) run.step = step;
+    run.last_tick = state.tick();
+    run.last_s = state.time_s();
+    ++run.states;
   }
   std::printf("%llu samples in %zu chunks over %.3f s of recording\n",
               static_cast<unsigned long long>(n), reader.chunks_read().size(), last - first);
   for (const recording::TopicInfo& t : h.topics)
     std::printf("  %s (%s): %llu\n", t.topic.c_str(), t.type.c_str(),
                 static_cast<unsigned long long>(per_topic[t.topic]));
+  const std::vector<recording::SegmentInfo>& segments = reader.segments();
+  std::printf("segments: %zu%s\n", segments.size(),
+              segments.size() > 1 ? " (the recorder was restarted)" : "");
+  for (size_t i = 1; i < segments.size(); ++i)
+    std::printf(
+        "  segment %zu at byte %llu: after %llu samples and a gap of %.3f s without "
+        "recording, its recorder started at %.3f (unix s)\n",
+        i + 1, static_cast<unsigned long long>(segments[i].offset),
+        static_cast<unsigned long long>(segments[i].samples_before), segments[i].gap_s,
+        segments[i].start_unix_s);
   std::printf("table runs: %zu%s\n", runs.size(),
               runs.size() > 1 ? " (the simulator was restarted)" : "");
   for (size_t i = 0; i < runs.size(); ++i) {
@@ -80,6 +96,11 @@ int info(const std::string& file) {
     std::printf("  epoch %u: ticks %llu-%llu, table time %.2f-%.2f s", r.epoch,
                 static_cast<unsigned long long>(r.first_tick),
                 static_cast<unsigned long long>(r.last_tick), r.first_s, r.last_s);
+    // States the table published and the recording lacks (a recorder that was down).
+    const uint64_t expected = r.step ? (r.last_tick - r.first_tick) / r.step + 1 : r.states;
+    if (expected > r.states)
+      std::printf(", %llu table states missing",
+                  static_cast<unsigned long long>(expected - r.states));
     if (i > 0)
       std::printf(", resumed %.2f s of table time %s the previous run's last state",
                   std::abs(r.first_s - runs[i - 1].last_s),

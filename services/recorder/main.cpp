@@ -8,7 +8,10 @@
 //
 // SIGINT/SIGTERM: it stops listening, writes what it had received, closes the file and prints
 // the samples per topic. SIGKILL: the file holds every chunk up to the last flush (at most
-// --flush-interval-s old) and reads back without its index, the cut last chunk ignored.
+// --flush-interval-s old) and reads back without its index, the cut last chunk ignored. A
+// recorder started on such a file (restarted after the kill) appends to it: a new segment
+// after its last whole chunk, whose receive times go on from the old ones plus the gap, which
+// it reports. A file its writer closed is replaced (--replace: any file).
 #include <foosPubSubTypes.h>
 #include <sys/resource.h>
 
@@ -44,6 +47,7 @@ struct Options {
   double flush_interval_s = 0.25;
   int chunk_kib = 256;
   std::string compression = "zlib";
+  bool replace = false;  // a killed recorder's file too, instead of appending to it
 };
 
 // Every topic of idl/foos.idl but camera_frame: frames are large, best effort, and the vision
@@ -80,11 +84,23 @@ class Recorder {
         topics_(recorded_topics()),
         start_(Clock::now()),
         start_unix_(std::chrono::system_clock::now()),
-        writer_(o.out, header(argc, argv), writer_options(o)),
+        writer_(o.out, header(argc, argv), writer_options(o),
+                o.replace ? recording::RecordingWriter::Open::kCreate
+                          : recording::RecordingWriter::Open::kAppend),
+        monotonic_offset_s_(writer_.appended() ? writer_.appended()->monotonic_offset_s : 0),
         participant_(kName, o.common.dds_profile),
         drops_(kName) {
     service::log(kName, "recording table " + o_.common.table_id + " to " + o_.out + " (" +
                             std::to_string(topics_.size()) + " topics)");
+    if (const auto& a = writer_.appended()) {
+      char gap[32];
+      std::snprintf(gap, sizeof gap, "%.3f", a->gap_s);
+      service::log(kName, "appending a segment to " + o_.out +
+                              ", which its writer did not close: " + std::to_string(a->samples) +
+                              " samples in " + std::to_string(a->chunks) +
+                              " whole chunks kept, a gap of " + gap +
+                              " s since its last sample (nothing was recorded then)");
+    }
     // Readers last: their callbacks use everything above.
     subscribe<msg::TableState, msg::TableStatePubSubType>(0);
     subscribe<msg::RodFeedback, msg::RodFeedbackPubSubType>(1);
@@ -189,7 +205,7 @@ class Recorder {
     const auto now = Clock::now();
     const auto now_unix = std::chrono::system_clock::now();
     Received r{std::chrono::duration<double>(now_unix.time_since_epoch()).count(),
-               std::chrono::duration<double>(now - start_).count(),
+               monotonic_offset_s_ + std::chrono::duration<double>(now - start_).count(),
                index,
                {}};
     recording::encode(m, r.cdr);
@@ -242,6 +258,7 @@ class Recorder {
   Clock::time_point start_;
   std::chrono::system_clock::time_point start_unix_;
   recording::RecordingWriter writer_;  // used by the main thread only
+  double monotonic_offset_s_;          // an appended segment's times go on from the file's
   std::array<uint64_t, kTopics> counts_{};
   bus::Participant participant_;
   service::DropCounter drops_;
@@ -264,7 +281,11 @@ int main(int argc, char** argv) {
   CLI::App app{"foos-recorder: records one table's DDS topics to a file"};
   Options o;
   service::add_common_options(app, o.common);
-  app.add_option("--out", o.out, "recording file to write (replaced if it exists)")->required();
+  app.add_option("--out", o.out,
+                 "recording file to write: a closed one is replaced, one whose recorder was "
+                 "killed is appended to (a new segment)")
+      ->required();
+  app.add_flag("--replace", o.replace, "replace the file even if its recorder was killed");
   app.add_option("--flush-interval-s", o.flush_interval_s,
                  "wall time between writes to the OS; a SIGKILL loses at most this much")
       ->check(CLI::Range(0.001, 1.0))

@@ -507,3 +507,66 @@ TEST(Recording, BufferedSamplesReachTheFileWithinTheFlushInterval) {
   EXPECT_EQ(count_in_file(), 2u);
   EXPECT_EQ(w.chunks(), 2u);  // a flush seals the open chunk
 }
+
+// A restarted recorder (Open::kAppend) on the file its killed predecessor left: the whole
+// chunks are kept, the torn end is cut, a second segment follows with its gap and the samples
+// before it, the receive times go on in order, and the closed file reads clean with every
+// sample of both writers. A file that was closed is replaced; one of another table refused.
+TEST(Recording, ARestartedWriterAppendsASegmentAfterTheLastWholeChunk) {
+  const fs::path path = temp_file("append.foosrec");
+  const std::vector<Expected> first = samples_of_every_type(200);
+  write_all(path, first, small_chunks());
+  const std::vector<recording::ChunkInfo> index = index_of(path);
+  const size_t cut_chunk = 7;
+  fs::resize_file(path, index[cut_chunk].offset + index[cut_chunk].bytes / 2);  // torn chunk
+  const uint64_t kept = records_before(index, cut_chunk);
+
+  const std::vector<Expected> second = samples_of_every_type(30);
+  {
+    recording::Header h = test_header();
+    h.command_line = {"foos-recorder", "restarted"};
+    RecordingWriter w(path.string(), h, small_chunks(), RecordingWriter::Open::kAppend);
+    ASSERT_TRUE(w.appended());
+    EXPECT_EQ(w.appended()->samples, kept);
+    EXPECT_EQ(w.appended()->chunks, cut_chunk);
+    EXPECT_GE(w.appended()->gap_s, 0.0);
+    for (const Expected& e : second) {
+      recording::Sample s = to_sample(e);
+      s.receive_monotonic_s += w.appended()->monotonic_offset_s;
+      w.write(s);
+    }
+    w.close();
+    EXPECT_EQ(w.samples(), kept + second.size());
+  }
+  RecordingReader r(path.string());
+  EXPECT_TRUE(r.has_index());
+  const std::vector<recording::Sample> got = read_all(r);
+  EXPECT_EQ(r.end(), RecordingReader::End::kClean) << r.problem();
+  ASSERT_EQ(got.size(), kept + second.size());
+  for (size_t k = 0; k < kept; ++k) ASSERT_EQ(got[k].cdr, to_sample(first[k]).cdr) << k;
+  for (size_t k = 0; k < second.size(); ++k)
+    ASSERT_EQ(got[kept + k].cdr, to_sample(second[k]).cdr) << k;
+  for (size_t k = 1; k < got.size(); ++k)
+    ASSERT_GE(got[k].receive_monotonic_s, got[k - 1].receive_monotonic_s) << k;
+  ASSERT_EQ(r.segments().size(), 2u);
+  EXPECT_EQ(r.segments()[1].samples_before, kept);
+  EXPECT_EQ(r.segments()[1].command_line.back(), "restarted");
+  EXPECT_EQ(r.segments()[1].offset, index[cut_chunk].offset);  // right after the last whole chunk
+
+  // Closed now: the next writer replaces it.
+  {
+    RecordingWriter w(path.string(), test_header(), small_chunks(), RecordingWriter::Open::kAppend);
+    EXPECT_FALSE(w.appended());
+    w.close();
+  }
+  RecordingReader fresh(path.string());
+  EXPECT_TRUE(read_all(fresh).empty());
+  EXPECT_EQ(fresh.segments().size(), 1u);
+  // Another table's killed recording is not appended to.
+  fs::resize_file(path, fs::file_size(path) - 1);
+  recording::Header other = test_header();
+  other.table_id = "another-table";
+  EXPECT_THROW(
+      RecordingWriter(path.string(), other, small_chunks(), RecordingWriter::Open::kAppend),
+      std::runtime_error);
+}

@@ -209,6 +209,62 @@ TEST_F(Match, KilledSimulatorResumesAtItsSavedTimeAndScore) {
   EXPECT_LE(first_tick[1], std::stoull(m[1]) + 1);
 }
 
+// kill -9 of the recorder, a control and a player, one after the other, mid-match: each is
+// restarted and the match goes on to its end (lockstep gives up on a dead control or player
+// after its timeout and takes it back when it answers again); the restarted recorder appends
+// a second segment to its file, which reads clean to the end with the gap reported.
+TEST_F(Match, KilledRecorderControlAndPlayerAreRestartedAndTheMatchEnds) {
+  ChildProcess cluster(up({"FIRST_TO=4", "TIME_LIMIT_S=900"}), out_ + "/up.log");
+  std::string log;
+  const std::vector<std::string> victims = {"recorder", "control-home", "player-away"};
+  size_t goals_seen = 0;
+  auto goals = [&] {
+    size_t n = 0;
+    for (size_t at = log.find(" s goal "); at != std::string::npos;
+         at = log.find(" s goal ", at + 1))
+      ++n;
+    return n;
+  };
+  for (const std::string& name : victims) {
+    // A goal after the last restart: the cluster plays again before the next kill.
+    ASSERT_TRUE(eventually(
+        [&] {
+          log = cluster.output();
+          return goals() > goals_seen;
+        },
+        120s))
+        << name << ":\n"
+        << log;
+    goals_seen = goals();
+    const long long pid = number_after(log, name + ": started, pid ");
+    ASSERT_GT(pid, 0) << log;
+    ASSERT_EQ(::kill(static_cast<pid_t>(pid), SIGKILL), 0) << name;
+    ASSERT_TRUE(eventually(
+        [&] {
+          log = cluster.output();
+          return number_after(log, name + ": started, pid ") != pid;
+        },
+        30s))
+        << name << " was not restarted:\n"
+        << log;
+  }
+  ASSERT_EQ(cluster.wait(300s), 0) << cluster.output();
+  log = cluster.output();
+  EXPECT_TRUE(std::regex_search(log, std::regex("final score: home \\d+ : \\d+ away"))) << log;
+  for (const std::string& name : victims)
+    EXPECT_TRUE(std::regex_search(log, std::regex("  " + name + " +pid \\d+ .* restarts 1 ")))
+        << name << "\n"
+        << log;
+  EXPECT_NE(log.find("appending a segment to"), std::string::npos) << log;
+  recording::RecordingReader reader(out_ + "/match-t.rec");
+  uint64_t states = 0;
+  for (recording::Sample s; reader.next(s);) states += s.topic == bus::kTableStateTopic;
+  EXPECT_EQ(reader.end(), recording::RecordingReader::End::kClean) << reader.problem();
+  ASSERT_EQ(reader.segments().size(), 2u);
+  EXPECT_GT(reader.segments()[1].samples_before, 0u);
+  EXPECT_GT(states, reader.segments()[1].samples_before / 20);  // both segments hold states
+}
+
 // deploy/clusters/match-vision.yaml: the simulator's camera -> foos-vision -> foos/ball ->
 // the players, who never see the true ball. The match plays to its end, the vision sees the
 // ball in most frames, and (in lockstep) nearly every decision had its tick's estimate.

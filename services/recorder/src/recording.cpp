@@ -164,7 +164,7 @@ constexpr size_t kRecordHead = 2 + 8 + 8 + 4;
 // --- RecordingWriter ------------------------------------------------------------------------
 
 RecordingWriter::RecordingWriter(const std::string& path, const Header& header,
-                                 WriterOptions options)
+                                 WriterOptions options, Open open)
     : path_(path), options_(options), topics_(header.topics) {
   if (topics_.size() > 0xFFFF) throw std::invalid_argument(path + ": more topics than 65535");
   // A chunk's op then stays under kMaxOpBytes: under chunk_bytes, plus one record, plus its head.
@@ -177,13 +177,68 @@ RecordingWriter::RecordingWriter(const std::string& path, const Header& header,
     std::filesystem::create_directories(dir, ec);
     if (ec) throw std::runtime_error(path + ": cannot make its folder: " + ec.message());
   }
+  open_topics_.assign(topics_.size(), false);
+  last_flush_ = std::chrono::steady_clock::now();
+  if (open == Open::kAppend && append_to_open_file(header)) return;
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(os_error(path, "cannot create the recording"));
-  open_topics_.assign(topics_.size(), false);
   out_.assign(kMagic, sizeof kMagic);
   put_op(out_, Op::kHeader, header_body(header));
-  last_flush_ = std::chrono::steady_clock::now();
   write_out();
+}
+
+// A killed writer's file: read it to its last whole chunk, cut what follows, and open a new
+// segment there. False when there is no such file (missing, or closed by its writer).
+bool RecordingWriter::append_to_open_file(const Header& header) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path_, ec)) return false;
+  Appended a;
+  uint64_t end = 0;
+  {
+    RecordingReader r(path_);  // throws for what is no recording, naming what it is
+    if (r.has_index()) return false;
+    const Header& h = r.header();
+    bool same_topics = h.topics.size() == header.topics.size();
+    for (size_t i = 0; same_topics && i < h.topics.size(); ++i)
+      same_topics =
+          h.topics[i].topic == header.topics[i].topic && h.topics[i].type == header.topics[i].type;
+    if (h.table_id != header.table_id || h.seed != header.seed || !same_topics)
+      throw std::runtime_error(path_ + ": cannot append: it records table " + h.table_id +
+                               ", seed " + std::to_string(h.seed) + ", " +
+                               std::to_string(h.topics.size()) + " topics; this recorder table " +
+                               header.table_id + ", seed " + std::to_string(header.seed) + ", " +
+                               std::to_string(header.topics.size()) + " topics");
+    Sample s;
+    double last_monotonic_s = 0;
+    while (r.next(s)) last_monotonic_s = s.receive_monotonic_s, a.last_unix_s = s.receive_unix_s;
+    if (r.corrupt()) throw std::runtime_error("cannot append: " + r.problem());
+    end = r.read_until();
+    index_ = r.chunks_read();
+    samples_ = r.samples_read();
+    if (samples_ == 0) a.last_unix_s = h.start_unix_s;
+    a.samples = samples_;
+    a.chunks = index_.size();
+    const double now_unix =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    a.gap_s = std::max(0.0, now_unix - a.last_unix_s);
+    a.monotonic_offset_s = last_monotonic_s + a.gap_s;
+  }
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error(os_error(path_, "cannot open the recording to append"));
+  if (::ftruncate(fd_, static_cast<off_t>(end)) != 0 ||
+      ::lseek(fd_, static_cast<off_t>(end), SEEK_SET) < 0)
+    throw std::runtime_error(os_error(path_, "cannot cut the recording's torn end"));
+  bytes_ = end;
+  std::string body;
+  put<double>(body, header.start_unix_s);
+  put<double>(body, a.gap_s);
+  put<uint64_t>(body, samples_);
+  put<uint32_t>(body, static_cast<uint32_t>(header.command_line.size()));
+  for (const std::string& arg : header.command_line) put_string(body, arg);
+  put_op(out_, Op::kSegment, body);
+  write_out();
+  appended_ = a;
+  return true;
 }
 
 RecordingWriter::~RecordingWriter() {
@@ -358,6 +413,8 @@ const char* op_name(uint8_t op) {
       return "index";
     case Op::kFooter:
       return "footer";
+    case Op::kSegment:
+      return "segment";
   }
   return "op";
 }
@@ -396,6 +453,7 @@ RecordingReader::RecordingReader(const std::string& path) : path_(path) {
                              " is newer than this build reads (" + std::to_string(kFormatVersion) +
                              ")");
   offset_ = sizeof kMagic + op_bytes;
+  segments_.push_back({0, header_.start_unix_s, 0, 0, header_.command_line});
   read_index();
 }
 
@@ -613,6 +671,22 @@ bool RecordingReader::next(Sample& s) {
       if (op == Op::kFooter) {
         stop(End::kTruncated, "its index or footer does not read; every chunk before byte " +
                                   std::to_string(at) + " was read");
+        return false;
+      }
+    } else if (op == Op::kSegment) {
+      try {
+        In in{chunk_};
+        SegmentInfo seg;
+        seg.offset = at;
+        seg.start_unix_s = in.get<double>();
+        seg.gap_s = in.get<double>();
+        seg.samples_before = in.get<uint64_t>();
+        for (uint32_t n = in.get<uint32_t>(), i = 0; i < n; ++i)
+          seg.command_line.push_back(in.string());
+        segments_.push_back(std::move(seg));
+      } catch (const Short&) {
+        stop(End::kCorrupt, "segment at byte " + std::to_string(at) +
+                                " is shorter than its fields; the rest of the file is unread");
         return false;
       }
     } else if (op == Op::kHeader) {

@@ -36,7 +36,15 @@ inline constexpr uint32_t kMaxOpBytes = 2 * kMaxRecordBytes;
 
 // Every part of the file after the magic is an op: opcode (1 byte), body length (u32), body,
 // CRC32 (zlib's) of opcode, length and body. Little-endian throughout.
-enum class Op : uint8_t { kHeader = 0x01, kChunk = 0x02, kIndex = 0x03, kFooter = 0x04 };
+// kSegment starts the samples of a restarted writer that appended to a file its killed
+// predecessor left open (RecordingWriter's Open::kAppend); readers older than it skip it.
+enum class Op : uint8_t {
+  kHeader = 0x01,
+  kChunk = 0x02,
+  kIndex = 0x03,
+  kFooter = 0x04,
+  kSegment = 0x05
+};
 inline constexpr size_t kOpHeadBytes = 5;  // opcode and length
 inline constexpr size_t kOpCrcBytes = 4;
 
@@ -106,6 +114,16 @@ struct ChunkInfo {
   bool operator==(const ChunkInfo&) const = default;
 };
 
+// A writer's part of a file: the first is the header's writer's; each later one a restarted
+// writer's, which appended after the last whole chunk of the one before.
+struct SegmentInfo {
+  uint64_t offset = 0;                    // of its segment op (0 for the first)
+  double start_unix_s = 0;                // when its writer started
+  double gap_s = 0;                       // wall time since the last sample before it
+  uint64_t samples_before = 0;            // in the segments before it
+  std::vector<std::string> command_line;  // its writer's argv
+};
+
 // --- writing ---------------------------------------------------------------------------------
 // How a chunk's records are stored: as they are, or as one zlib stream (compress2, level 1).
 enum class Compression : uint8_t { kNone = 0, kZlib = 1 };
@@ -125,9 +143,16 @@ struct WriterOptions {
 // Appends samples to chunks and chunks to the file. Not thread-safe: one thread writes.
 class RecordingWriter {
  public:
+  // kCreate: a new file. kAppend: go on with a file whose writer was killed (no index): drop its
+  // cut last op, keep every whole chunk, and start a new segment there (a restarted recorder);
+  // a file that is missing or was closed is created anew.
+  enum class Open { kCreate, kAppend };
   // Creates (truncates) the file and writes the magic and header at once, so even a recorder
-  // killed right away leaves a readable file. Throws std::runtime_error naming the path.
-  RecordingWriter(const std::string& path, const Header& header, WriterOptions options = {});
+  // killed right away leaves a readable file. Appending, the file's header must be of the same
+  // table, seed and topics, and the file must read clean to its cut end. Throws
+  // std::runtime_error naming the path.
+  RecordingWriter(const std::string& path, const Header& header, WriterOptions options = {},
+                  Open open = Open::kCreate);
   ~RecordingWriter();  // closes; an error there is lost, so call close() to see it
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
@@ -150,10 +175,21 @@ class RecordingWriter {
   uint64_t bytes() const { return bytes_; }  // in the file, magic, header and index included
   uint64_t chunks() const { return index_.size(); }
   const std::string& path() const { return path_; }
+  // Appending to a killed writer's file: what it held, and where the new segment's receive
+  // times go on from (the last sample's monotonic time plus the wall time since it), so that
+  // the file's times stay in order and the gap shows. Nothing when the file was created.
+  struct Appended {
+    uint64_t samples = 0, chunks = 0;
+    double last_unix_s = 0;
+    double monotonic_offset_s = 0;  // add to this writer's own monotonic times
+    double gap_s = 0;               // wall time since its last sample
+  };
+  const std::optional<Appended>& appended() const { return appended_; }
 
  private:
   void seal_chunk();
   void write_out();
+  bool append_to_open_file(const Header& header);
 
   std::string path_;
   int fd_ = -1;
@@ -167,6 +203,7 @@ class RecordingWriter {
   std::chrono::steady_clock::time_point last_flush_;
   uint64_t samples_ = 0;
   uint64_t bytes_ = 0;
+  std::optional<Appended> appended_;
 };
 
 // --- reading ---------------------------------------------------------------------------------
@@ -199,12 +236,16 @@ class RecordingReader {
   // Empty, or what ended the file early and where, for a message to the user.
   const std::string& problem() const { return problem_; }
   uint64_t samples_read() const { return samples_read_; }
+  // Where the last whole op that was read ends (a writer appending to a cut file goes on there).
+  uint64_t read_until() const { return offset_; }
 
   // The writer's index of chunks, read at open; empty when the file has none (not closed).
   bool has_index() const { return has_index_; }
   const std::vector<ChunkInfo>& index() const { return index_; }
   // The chunks next() went through so far (with has_index(), the same as the index).
   const std::vector<ChunkInfo>& chunks_read() const { return chunks_read_; }
+  // The segments next() went through so far: one, and one more for every restarted writer.
+  const std::vector<SegmentInfo>& segments() const { return segments_; }
 
  private:
   void stop(End end, const std::string& what);
@@ -219,6 +260,7 @@ class RecordingReader {
   bool has_index_ = false;
   std::vector<ChunkInfo> index_;
   std::vector<ChunkInfo> chunks_read_;
+  std::vector<SegmentInfo> segments_;
   uint64_t offset_ = 0;       // of the next op
   uint64_t data_end_ = 0;     // with has_index_: where the chunks end (the index's offset)
   std::string chunk_;         // the current chunk's body
