@@ -29,8 +29,8 @@ int convert(const std::string& from, const std::string& to) {
   return kExitOk;
 }
 
-int info(const std::string& file) {
-  recording::RecordingReader reader(file);
+int info(const std::string& file, bool salvage) {
+  recording::RecordingReader reader(file, read_mode(salvage));
   const recording::Header& h = reader.header();
   std::printf("%s: FOOSREC2 version %u, table %s, seed %llu, recorded at %.3f (unix s)\n",
               file.c_str(), static_cast<unsigned>(h.format_version), h.table_id.c_str(),
@@ -107,8 +107,10 @@ int info(const std::string& file) {
                   r.first_s <= runs[i - 1].last_s ? "before" : "after");
     std::printf("\n");
   }
+  print_salvaged("foos recording info", reader);
   if (reader.corrupt()) {
-    std::fprintf(stderr, "foos recording info: %s\n", reader.problem().c_str());
+    std::fprintf(stderr, "foos recording info: %s (--salvage reads on past damage)\n",
+                 reader.problem().c_str());
     return kExitFailed;
   }
   if (!reader.problem().empty()) std::printf("note: %s\n", reader.problem().c_str());
@@ -116,6 +118,12 @@ int info(const std::string& file) {
 }
 
 }  // namespace
+
+void print_salvaged(const char* command, const recording::RecordingReader& reader) {
+  for (const recording::RecordingReader::Damage& d : reader.damage())
+    std::fprintf(stderr, "%s: salvaged: %s; read on at byte %llu\n", command, d.problem.c_str(),
+                 static_cast<unsigned long long>(d.resumed_at));
+}
 
 Command add_recording_convert_command(CLI::App& recording) {
   // Shared with the callback, which runs after parsing, when this function has returned.
@@ -137,12 +145,16 @@ Command add_recording_convert_command(CLI::App& recording) {
 
 Command add_recording_info_command(CLI::App& recording) {
   auto file = std::make_shared<std::string>();
+  auto salvage = std::make_shared<bool>(false);
   CLI::App* app = recording.add_subcommand(
       "info", "Print a recording's header, chunks and samples per topic, and check every CRC");
   app->add_option("file", *file, "Recording file")->required();
-  return {app, [file] {
+  app->add_flag("--salvage", *salvage,
+                "skip damaged parts (each is named) and read on: exit 0 (without it, damage "
+                "ends the read with exit 1)");
+  return {app, [file, salvage] {
             try {
-              return info(*file);
+              return info(*file, *salvage);
             } catch (const std::exception& e) {
               std::fprintf(stderr, "foos recording info: %s\n", e.what());
               return kExitFailed;

@@ -4,8 +4,18 @@
 #pragma once
 
 #include "command.h"
+#include "foos/recording/recording.h"
 
 namespace foos::cli {
+
+// --salvage, for the commands that read a recording: the reader's mode.
+inline recording::RecordingReader::Mode read_mode(bool salvage) {
+  return salvage ? recording::RecordingReader::Mode::kSalvage
+                 : recording::RecordingReader::Mode::kStrict;
+}
+// Each damage a salvaging reader skipped, on stderr as "COMMAND: salvaged: ...; read on at byte
+// N": a salvaged read is not an error, but it is said.
+void print_salvaged(const char* command, const recording::RecordingReader& reader);
 
 Command add_recording_convert_command(CLI::App& recording);
 Command add_recording_info_command(CLI::App& recording);

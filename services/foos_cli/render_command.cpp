@@ -12,6 +12,7 @@
 #include "foos/sim2d/render.h"
 #include "foos/sim2d/table_config.h"
 #include "foos/sim2d/table_model.h"
+#include "recording_command.h"
 
 namespace foos::cli {
 
@@ -19,6 +20,7 @@ namespace {
 
 struct RenderOptions {
   std::string file;
+  bool salvage = false;
   std::string video;
   std::string png;
   double fps = 50;
@@ -43,7 +45,7 @@ int run(const RenderOptions& o) {
     std::fprintf(stderr, "foos render: nothing to write: give --video and/or --png\n");
     return kExitBadInput;
   }
-  recording::RecordingReader reader(o.file);
+  recording::RecordingReader reader(o.file, read_mode(o.salvage));
   if (!reader.same_idl())
     std::fprintf(stderr,
                  "foos render: note: %s was recorded with another idl/foos.idl (sha256 %s; this "
@@ -87,8 +89,10 @@ int run(const RenderOptions& o) {
   }
   // A damaged file renders up to the damage and fails (exit 1) after; a file whose writer was
   // killed renders what it holds.
+  print_salvaged("foos render", reader);
   if (reader.corrupt())
-    std::fprintf(stderr, "foos render: %s\n", reader.problem().c_str());
+    std::fprintf(stderr, "foos render: %s (--salvage renders on past damage)\n",
+                 reader.problem().c_str());
   else if (!reader.problem().empty())
     std::fprintf(stderr, "foos render: note: %s\n", reader.problem().c_str());
   if (!state) {
@@ -116,6 +120,8 @@ Command add_render_command(CLI::App& foos) {
   CLI::App* app = foos.add_subcommand(
       "render", "Render a recording's table states (foos-recorder) to an MP4 video and a PNG");
   app->add_option("file", options->file, "Recording file")->required();
+  app->add_flag("--salvage", options->salvage,
+                "skip damaged parts of the recording (each is named) and render on");
   app->add_option("--video", options->video, "Write an MP4 video of the recorded play");
   app->add_option("--png", options->png, "Write the last recorded state as a PNG image");
   app->add_option("--fps", options->fps, "Video frame rate")

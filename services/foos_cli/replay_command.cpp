@@ -13,6 +13,7 @@
 
 #include "foos/bus/bus.h"
 #include "foos/recording/recording.h"
+#include "recording_command.h"
 
 namespace foos::cli {
 
@@ -22,6 +23,7 @@ using Clock = std::chrono::steady_clock;
 
 struct ReplayOptions {
   std::string file;
+  bool salvage = false;
   double speed = 1.0;
   bool as_fast_as_possible = false;
   std::string table_id;             // empty: as recorded
@@ -108,8 +110,10 @@ void print_counts(const Counts& c) {
 // The end of the read: a damaged file is an error (exit 1) once what came before it was used; a
 // file whose writer was killed is not (its last chunk is all it lost), but said.
 int finish(const recording::RecordingReader& reader) {
+  print_salvaged("foos replay", reader);
   if (reader.corrupt()) {
-    std::fprintf(stderr, "foos replay: %s\n", reader.problem().c_str());
+    std::fprintf(stderr, "foos replay: %s (--salvage replays on past damage)\n",
+                 reader.problem().c_str());
     return kExitFailed;
   }
   if (!reader.problem().empty()) std::printf("note: %s\n", reader.problem().c_str());
@@ -117,7 +121,7 @@ int finish(const recording::RecordingReader& reader) {
 }
 
 int run(const ReplayOptions& o) {
-  recording::RecordingReader reader(o.file);
+  recording::RecordingReader reader(o.file, read_mode(o.salvage));
   const recording::Header& h = reader.header();
   if (!reader.same_idl())
     std::fprintf(stderr,
@@ -231,6 +235,8 @@ Command add_replay_command(CLI::App& foos) {
   CLI::App* app = foos.add_subcommand(
       "replay", "Republish a recording (foos-recorder) on its DDS topics at the recorded pace");
   app->add_option("file", options->file, "Recording file")->required();
+  app->add_flag("--salvage", options->salvage,
+                "skip damaged parts of the recording (each is named) and replay on");
   auto* speed = app->add_option("--speed", options->speed, "Pace factor (2 = twice as fast)")
                     ->check(CLI::PositiveNumber)
                     ->capture_default_str();

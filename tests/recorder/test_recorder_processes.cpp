@@ -331,6 +331,8 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   }
   ASSERT_GE(index.size(), 2u);
   const recording::ChunkInfo& bad = index[index.size() / 2];
+  uint64_t reader_samples = 0;
+  for (const recording::ChunkInfo& c : index) reader_samples += c.records;
   {
     // Flip the byte's bits (writing a fixed value changes nothing when the byte already has it:
     // a clean-root run once hit a compressed chunk whose byte there was 0x5a).
@@ -351,6 +353,22 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
     auto p = spawn(name, args);
     EXPECT_EQ(p->wait(std::chrono::seconds(20)), 1) << name << ": " << p->output();
     EXPECT_NE(p->output().find(where), std::string::npos) << name << ": " << p->output();
+    // --salvage: the damage named, read on past it, exit 0; info counts every other chunk's
+    // samples.
+    std::vector<std::string> salvaging = args;
+    salvaging.push_back("--salvage");
+    auto q = spawn(name + "-salvaged", salvaging);
+    EXPECT_EQ(q->wait(std::chrono::seconds(20)), 0) << name << ": " << q->output();
+    EXPECT_NE(q->output().find("salvaged: " + rec.string() + ": " + where), std::string::npos)
+        << name << ": " << q->output();
+    EXPECT_NE(q->output().find("read on at byte " + std::to_string(bad.offset + bad.bytes)),
+              std::string::npos)
+        << name << ": " << q->output();
+    if (name == "info-damaged")
+      EXPECT_NE(q->output().find(std::to_string(reader_samples - bad.records) + " samples in " +
+                                 std::to_string(index.size() - 1) + " chunks"),
+                std::string::npos)
+          << q->output();
   }
 }
 

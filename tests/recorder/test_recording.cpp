@@ -570,3 +570,50 @@ TEST(Recording, ARestartedWriterAppendsASegmentAfterTheLastWholeChunk) {
       RecordingWriter(path.string(), other, small_chunks(), RecordingWriter::Open::kAppend),
       std::runtime_error);
 }
+
+// Salvage: a damaged chunk (a flipped byte, a flipped length, in a closed file and in one its
+// writer left open) is skipped and the read goes on at the next whole chunk: every sample of
+// the intact chunks, in order, and the damage listed with its offset. A cut end is no damage.
+TEST(Recording, SalvageSkipsDamagedChunksAndReadsEveryIntactOne) {
+  const std::vector<Expected> expected = samples_of_every_type(200);
+  for (const bool closed : {true, false}) {
+    for (const uint64_t where : {uint64_t{3}, uint64_t{0}}) {  // a length byte; the opcode
+      SCOPED_TRACE(std::string(closed ? "closed" : "open") + ", byte " + std::to_string(where));
+      const fs::path path = temp_file("salvage.foosrec");
+      write_all(path, expected, small_chunks());
+      const std::vector<recording::ChunkInfo> index = index_of(path);
+      ASSERT_GE(index.size(), 12u);
+      if (!closed) fs::resize_file(path, index[11].offset + index[11].bytes / 2);  // killed
+      const std::vector<size_t> bad = {3, 6, 9};  // apart: damage next to damage is one skip
+      flip_byte(path, index[3].offset + index[3].bytes / 2);  // its body: CRC
+      flip_byte(path, index[6].offset + where);
+      flip_byte(path, index[9].offset + index[9].bytes - 2);  // its CRC
+      RecordingReader strict(path.string());
+      read_all(strict);
+      EXPECT_TRUE(strict.corrupt());
+
+      RecordingReader r(path.string(), RecordingReader::Mode::kSalvage);
+      const std::vector<recording::Sample> got = read_all(r);
+      EXPECT_EQ(r.end(), closed ? RecordingReader::End::kClean : RecordingReader::End::kTruncated)
+          << r.problem();
+      ASSERT_EQ(r.damage().size(), bad.size());
+      for (size_t d = 0; d < bad.size(); ++d) {
+        EXPECT_NE(r.damage()[d].problem.find("byte " + std::to_string(index[bad[d]].offset)),
+                  std::string::npos)
+            << r.damage()[d].problem;
+        EXPECT_EQ(r.damage()[d].resumed_at, index[bad[d] + 1].offset);
+      }
+      // Every sample of the chunks kept, in their order.
+      std::vector<size_t> kept;
+      for (size_t c = 0; c < (closed ? index.size() : 11); ++c)
+        if (std::find(bad.begin(), bad.end(), c) == bad.end()) kept.push_back(c);
+      size_t k = 0;
+      for (size_t c : kept)
+        for (uint64_t i = records_before(index, c); i < records_before(index, c + 1); ++i, ++k) {
+          ASSERT_LT(k, got.size());
+          ASSERT_EQ(got[k].cdr, to_sample(expected[i]).cdr) << "chunk " << c;
+        }
+      EXPECT_EQ(k, got.size());
+    }
+  }
+}

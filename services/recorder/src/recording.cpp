@@ -421,7 +421,7 @@ const char* op_name(uint8_t op) {
 
 }  // namespace
 
-RecordingReader::RecordingReader(const std::string& path) : path_(path) {
+RecordingReader::RecordingReader(const std::string& path, Mode mode) : path_(path), mode_(mode) {
   fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd_ < 0) throw std::runtime_error(os_error(path, "cannot open the recording"));
   struct stat st {};
@@ -616,6 +616,49 @@ bool RecordingReader::enter_chunk(uint64_t at, uint64_t op_bytes) {
   }
 }
 
+// Salvage, after a damage that ended the read: the first whole op at or after `from` (opcode
+// known, length within the limit and the file, CRC-32 matching); the read goes on there. The
+// CRC makes a false find about a 1 in 4 billion chance per place tried. False in strict mode, or
+// when a cut at the file's end is all there is (the end stays as it was).
+bool RecordingReader::resync(uint64_t from) {
+  if (mode_ != Mode::kSalvage || end_ == End::kNotYet) return false;
+  const End was = end_;
+  const uint64_t limit = has_index_ ? data_end_ : size_;
+  std::string rest;
+  if (from < limit && !read_at(fd_, from, limit - from, rest)) rest.clear();
+  const std::string problem = problem_;
+  for (size_t p = 0; p + kOpHeadBytes + kOpCrcBytes <= rest.size(); ++p) {
+    const auto code = static_cast<uint8_t>(rest[p]);
+    if (code < static_cast<uint8_t>(Op::kChunk) || code > static_cast<uint8_t>(Op::kSegment))
+      continue;
+    uint32_t length = 0;
+    std::memcpy(&length, rest.data() + p + 1, 4);
+    if (length > kMaxOpBytes || rest.size() - p < kOpHeadBytes + length + kOpCrcBytes) continue;
+    uint32_t stored = 0;
+    std::memcpy(&stored, rest.data() + p + kOpHeadBytes + length, 4);
+    if (crc_of(std::string_view(rest).substr(p, kOpHeadBytes + length)) != stored) continue;
+    damage_.push_back({problem, from + p});
+    offset_ = from + p;
+    end_ = End::kNotYet;
+    problem_.clear();
+    left_ = 0;
+    cursor_ = 0;
+    records_ = {};
+    return true;
+  }
+  // A cut end (a killed writer's last op) with nothing whole after it is no damage: the end
+  // stays as it was. Else the read ends there, the damage listed.
+  if (was == End::kTruncated) return false;
+  damage_.push_back({problem, limit});
+  if (has_index_) {
+    end_ = End::kClean;
+    problem_.clear();
+  } else {
+    stop(End::kTruncated, "nothing whole after the damage at byte " + std::to_string(from));
+  }
+  return false;
+}
+
 bool RecordingReader::next(Sample& s) {
   while (end_ == End::kNotYet) {
     if (left_ > 0) {
@@ -634,6 +677,7 @@ bool RecordingReader::next(Sample& s) {
                                 std::to_string(chunks_read_.back().records - left_) +
                                 " runs past the chunk or names no topic of the header; the rest "
                                 "of the file is unread");
+        if (resync(offset_)) continue;  // salvage: the next op after this chunk
         return false;
       }
       cursor_ = in.at;
@@ -644,6 +688,7 @@ bool RecordingReader::next(Sample& s) {
     if (cursor_ != records_.size()) {
       stop(End::kCorrupt, "chunk at byte " + std::to_string(chunk_at_) +
                               " has bytes after its last record; the rest of the file is unread");
+      if (resync(offset_)) continue;
       return false;
     }
     cursor_ = 0;
@@ -661,10 +706,17 @@ bool RecordingReader::next(Sample& s) {
     Op op{};
     uint64_t op_bytes = 0;
     const uint64_t at = offset_;
-    if (!read_op(at, op, chunk_, op_bytes, false)) return false;
+    if (!read_op(at, op, chunk_, op_bytes, false)) {
+      // Salvage: a damaged op (or a length that makes it look cut) is searched past.
+      if (resync(at + 1)) continue;
+      return false;
+    }
     offset_ += op_bytes;
     if (op == Op::kChunk) {
-      if (!enter_chunk(at, op_bytes)) return false;
+      if (!enter_chunk(at, op_bytes)) {
+        if (resync(offset_)) continue;
+        return false;
+      }
     } else if (op == Op::kIndex || op == Op::kFooter) {
       // Without has_index_ the footer was unreadable; the index and footer themselves passed
       // their CRC, so a damaged end of the file shows only as a missing index.
@@ -687,11 +739,13 @@ bool RecordingReader::next(Sample& s) {
       } catch (const Short&) {
         stop(End::kCorrupt, "segment at byte " + std::to_string(at) +
                                 " is shorter than its fields; the rest of the file is unread");
+        if (resync(offset_)) continue;
         return false;
       }
     } else if (op == Op::kHeader) {
       stop(End::kCorrupt,
            "a second header at byte " + std::to_string(at) + "; the rest of the file is unread");
+      if (resync(offset_)) continue;
       return false;
     }
     // Another opcode: a later format's addition that this build skips.

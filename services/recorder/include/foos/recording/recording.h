@@ -215,11 +215,16 @@ class RecordingReader {
  public:
   enum class End { kNotYet, kClean, kTruncated, kCorrupt };
 
+  // Strict: damage ends the read (corrupt). Salvage: damage is skipped: the reader looks for
+  // the next whole op after it (its opcode, length and CRC-32 all fit) and goes on there, and
+  // damage() lists what was skipped (`foos replay|render|recording info --salvage`).
+  enum class Mode { kStrict, kSalvage };
   // Reads the magic and the header, and the index when the file has one; throws
   // std::runtime_error naming the path when the file cannot be opened, is a FOOSREC1
   // (protobuf) recording, is no recording at all (naming what it starts with), has a cut or
-  // damaged header or a newer format version.
-  explicit RecordingReader(const std::string& path);
+  // damaged header or a newer format version (a damaged header is not salvaged: without it no
+  // record names its topic).
+  explicit RecordingReader(const std::string& path, Mode mode = Mode::kStrict);
   ~RecordingReader();
   RecordingReader(const RecordingReader&) = delete;
   RecordingReader& operator=(const RecordingReader&) = delete;
@@ -238,6 +243,13 @@ class RecordingReader {
   uint64_t samples_read() const { return samples_read_; }
   // Where the last whole op that was read ends (a writer appending to a cut file goes on there).
   uint64_t read_until() const { return offset_; }
+  // Salvage: each damage skipped, what it was and where the read went on (the file's size when
+  // nothing whole came after it).
+  struct Damage {
+    std::string problem;
+    uint64_t resumed_at = 0;
+  };
+  const std::vector<Damage>& damage() const { return damage_; }
 
   // The writer's index of chunks, read at open; empty when the file has none (not closed).
   bool has_index() const { return has_index_; }
@@ -252,6 +264,7 @@ class RecordingReader {
   bool read_op(uint64_t at, Op& op, std::string& body, uint64_t& op_bytes, bool at_open);
   void read_index();
   bool enter_chunk(uint64_t at, uint64_t op_bytes);
+  bool resync(uint64_t from);
 
   std::string path_;
   int fd_ = -1;
@@ -261,6 +274,8 @@ class RecordingReader {
   std::vector<ChunkInfo> index_;
   std::vector<ChunkInfo> chunks_read_;
   std::vector<SegmentInfo> segments_;
+  Mode mode_ = Mode::kStrict;
+  std::vector<Damage> damage_;
   uint64_t offset_ = 0;       // of the next op
   uint64_t data_end_ = 0;     // with has_index_: where the chunks end (the index's offset)
   std::string chunk_;         // the current chunk's body
