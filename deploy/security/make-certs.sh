@@ -27,21 +27,21 @@ topic() { printf '        <topic>%s</topic>\n' "$@"; }
 
 all="foos/table_state foos/rod_feedback foos/ball foos/camera_frame foos/home/rod_command"
 all+=" foos/away/rod_command foos/home/motor_command foos/away/motor_command foos/match"
-all+=" foos/sim_control foos/lockstep_ack"
+all+=" foos/sim_control foos/lockstep_ack/referee foos/lockstep_ack/sensor foos/lockstep_ack/player"
 all+=" foos/diagnostics"
 # identity | topics it publishes | topics it subscribes (space-separated; "*" = every topic:
 # a permission's topic pattern does not match across a "/")
 identities=(
-  "foos-sim|foos/table_state foos/rod_feedback foos/camera_frame foos/diagnostics|foos/home/motor_command foos/away/motor_command foos/sim_control foos/lockstep_ack"
+  "foos-sim|foos/table_state foos/rod_feedback foos/camera_frame foos/diagnostics|foos/home/motor_command foos/away/motor_command foos/sim_control foos/lockstep_ack/referee foos/lockstep_ack/sensor foos/lockstep_ack/player"
   "foos-control.home|foos/home/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/home/rod_command foos/sim_control"
   "foos-control.away|foos/away/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/away/rod_command foos/sim_control"
   "foos-opponent.home|foos/home/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
   "foos-opponent.away|foos/away/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
-  "foos-agent.home|foos/home/rod_command foos/sim_control foos/lockstep_ack foos/diagnostics|foos/table_state foos/ball"
-  "foos-agent.away|foos/away/rod_command foos/sim_control foos/lockstep_ack foos/diagnostics|foos/table_state foos/ball"
-  "foos-starkick|foos/home/rod_command foos/sim_control foos/lockstep_ack foos/diagnostics|foos/table_state foos/ball"
-  "foos-referee|foos/match foos/sim_control foos/lockstep_ack foos/diagnostics|foos/table_state foos/match"
-  "foos-vision|foos/ball foos/sim_control foos/lockstep_ack foos/diagnostics|foos/camera_frame"
+  "foos-agent.home|foos/home/rod_command foos/sim_control foos/lockstep_ack/player foos/diagnostics|foos/table_state foos/ball"
+  "foos-agent.away|foos/away/rod_command foos/sim_control foos/lockstep_ack/player foos/diagnostics|foos/table_state foos/ball"
+  "foos-starkick|foos/home/rod_command foos/sim_control foos/lockstep_ack/player foos/diagnostics|foos/table_state foos/ball"
+  "foos-referee|foos/match foos/sim_control foos/lockstep_ack/referee foos/diagnostics|foos/table_state foos/match"
+  "foos-vision|foos/ball foos/sim_control foos/lockstep_ack/sensor foos/diagnostics|foos/camera_frame"
   "foos-recorder|foos/diagnostics|*"
   "foos-replay|*|foos/diagnostics"
   "foos-observer|foos/diagnostics|*"

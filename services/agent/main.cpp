@@ -73,7 +73,7 @@ class Agent {
         participant_(name_, o.common.dds_profile),
         command_writer_(participant_, bus::rod_command_topic(side_)),
         control_writer_(participant_, bus::kSimControlTopic),
-        ack_writer_(participant_, bus::kLockstepAckTopic),
+        ack_writer_(participant_, bus::kPlayerAckTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         input_(participant_, o.common, o.ball, o.ball_wait_s, mutex_,
                [this](const msg::TableState& m) { decide(m); }) {

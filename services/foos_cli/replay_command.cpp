@@ -75,7 +75,8 @@ std::unique_ptr<TopicWriter> make_writer(bus::Participant& p, const std::string&
     return std::make_unique<TypedWriter<MotorCommand, MotorCommandPubSubType>>(p, topic);
   if (topic == bus::kMatchTopic)
     return std::make_unique<TypedWriter<MatchState, MatchStatePubSubType>>(p, topic);
-  if (topic == bus::kSimControlTopic || topic == bus::kLockstepAckTopic)
+  if (topic == bus::kSimControlTopic || topic == bus::kRefereeAckTopic ||
+      topic == bus::kSensorAckTopic || topic == bus::kPlayerAckTopic)
     return std::make_unique<TypedWriter<SimControl, SimControlPubSubType>>(p, topic);
   if (topic == bus::kDiagnosticsTopic)
     return std::make_unique<TypedWriter<Diagnostics, DiagnosticsPubSubType>>(p, topic);

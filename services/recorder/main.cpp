@@ -52,12 +52,13 @@ struct Options {
 
 // Every topic of idl/foos.idl but camera_frame: frames are large, best effort, and the vision
 // output they lead to (foos/ball) is recorded.
-constexpr size_t kTopics = 11;
+constexpr size_t kTopics = 13;
 std::array<std::string, kTopics> recorded_topics() {
   return {bus::kTableStateTopic,       bus::kRodFeedbackTopic,    bus::kBallTopic,
           bus::rod_command_topic(0),   bus::rod_command_topic(1), bus::motor_command_topic(0),
           bus::motor_command_topic(1), bus::kMatchTopic,          bus::kSimControlTopic,
-          bus::kLockstepAckTopic,      bus::kDiagnosticsTopic};
+          bus::kRefereeAckTopic,       bus::kSensorAckTopic,      bus::kPlayerAckTopic,
+          bus::kDiagnosticsTopic};
 }
 
 std::string read_text(const std::string& path) {
@@ -112,8 +113,10 @@ class Recorder {
     subscribe<msg::MatchState, msg::MatchStatePubSubType>(7);
     subscribe<msg::SimControl, msg::SimControlPubSubType>(8);
     subscribe<msg::SimControl, msg::SimControlPubSubType>(9);
-    subscribe<msg::Diagnostics, msg::DiagnosticsPubSubType>(10);
-    static_assert(kTopics == 11);
+    subscribe<msg::SimControl, msg::SimControlPubSubType>(10);
+    subscribe<msg::SimControl, msg::SimControlPubSubType>(11);
+    subscribe<msg::Diagnostics, msg::DiagnosticsPubSubType>(12);
+    static_assert(kTopics == 13);
   }
 
   int run() {
@@ -163,6 +166,7 @@ class Recorder {
         recording::type_name<msg::BallEstimate>(), recording::type_name<msg::RodCommands>(),
         recording::type_name<msg::RodCommands>(),  recording::type_name<msg::MotorCommand>(),
         recording::type_name<msg::MotorCommand>(), recording::type_name<msg::MatchState>(),
+        recording::type_name<msg::SimControl>(),   recording::type_name<msg::SimControl>(),
         recording::type_name<msg::SimControl>(),   recording::type_name<msg::SimControl>(),
         recording::type_name<msg::Diagnostics>()};
     for (size_t i = 0; i < kTopics; ++i) h.topics.push_back({topics_[i], types[i]});

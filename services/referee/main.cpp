@@ -73,7 +73,7 @@ class RefereeService {
         participant_(kName, o.common.dds_profile),
         match_writer_(participant_, bus::kMatchTopic),
         control_writer_(participant_, bus::kSimControlTopic),
-        ack_writer_(participant_, bus::kLockstepAckTopic),
+        ack_writer_(participant_, bus::kRefereeAckTopic),
         // Each state is refereed on the reader's thread the moment it arrives, so that the
         // ack goes out without a hand-off to another thread (on lockstep's critical path).
         // Only this table's valid states (service::validate, in the bus guard): one with a
@@ -134,7 +134,7 @@ class RefereeService {
 
   void register_with_sim() { control_writer_.write(base()); }
 
-  // The tick refereed, with the action the simulator must take (on foos/lockstep_ack).
+  // The tick refereed, with the action the simulator must take (on foos/lockstep_ack/referee).
   void ack(uint64_t tick, uint32_t epoch, const sim2d::Action& a) {
     msg::SimControl c = base();
     c.kind(static_cast<uint8_t>(lockstep::Kind::Ack));

@@ -116,10 +116,9 @@ class Simulator {
             participant_, bus::kSimControlTopic,
             [this](msg::SimControl&& m) { on_control(m, sim::SimTable::Via::SimControl); }, false,
             service::checked<msg::SimControl>(o.common.table_id)),
-        ack_reader_(
-            participant_, bus::kLockstepAckTopic,
-            [this](msg::SimControl&& m) { on_control(m, sim::SimTable::Via::LockstepAck); }, false,
-            service::checked<msg::SimControl>(o.common.table_id)) {
+        ack_readers_{ack_reader(bus::kRefereeAckTopic, sim::SimTable::Via::RefereeAck),
+                     ack_reader(bus::kSensorAckTopic, sim::SimTable::Via::SensorAck),
+                     ack_reader(bus::kPlayerAckTopic, sim::SimTable::Via::PlayerAck)} {
     table_.on_drop = [this](const char* kind, const std::string& detail) {
       drops_.drop(kind, detail);
     };
@@ -329,7 +328,14 @@ class Simulator {
   }
   std::array<std::unique_ptr<MotorReader>, 2> motor_readers_;
   bus::Reader<msg::SimControl, msg::SimControlPubSubType> control_reader_;
-  bus::Reader<msg::SimControl, msg::SimControlPubSubType> ack_reader_;
+  // One a role that acks: its permissions let only that role's writer write it.
+  using AckReader = bus::Reader<msg::SimControl, msg::SimControlPubSubType>;
+  std::unique_ptr<AckReader> ack_reader(const char* topic, sim::SimTable::Via via) {
+    return std::make_unique<AckReader>(
+        participant_, topic, [this, via](msg::SimControl&& m) { on_control(m, via); }, false,
+        service::checked<msg::SimControl>(o_.common.table_id));
+  }
+  std::array<std::unique_ptr<AckReader>, 3> ack_readers_;
 };
 
 }  // namespace

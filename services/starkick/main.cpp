@@ -70,7 +70,7 @@ class StarKick {
         participant_(name_, o.common.dds_profile),
         command_writer_(participant_, bus::rod_command_topic(kSide)),
         control_writer_(participant_, bus::kSimControlTopic),
-        ack_writer_(participant_, bus::kLockstepAckTopic),
+        ack_writer_(participant_, bus::kPlayerAckTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         // Only this table's valid samples (service::validate, in the bus guard).
         state_reader_(

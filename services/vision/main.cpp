@@ -75,7 +75,7 @@ class Vision {
         participant_(kName, o.common.dds_profile),
         ball_writer_(participant_, bus::kBallTopic),
         control_writer_(participant_, bus::kSimControlTopic),
-        ack_writer_(participant_, bus::kLockstepAckTopic),
+        ack_writer_(participant_, bus::kSensorAckTopic),
         diagnostics_writer_(participant_, bus::kDiagnosticsTopic),
         drops_(kName),
         recorder_(o.csv, o.debug_video) {

@@ -272,7 +272,7 @@ TEST_F(RecorderProcesses, RecordsEveryTickRendersAndReplays) {
   {
     recording::RecordingReader header(rec.string());
     EXPECT_EQ(header.header().table_id, table_id_);
-    EXPECT_EQ(header.header().topics.size(), 11u);
+    EXPECT_EQ(header.header().topics.size(), 13u);
     EXPECT_TRUE(header.header().table_config_yaml.empty());
     EXPECT_TRUE(header.same_idl());
     EXPECT_TRUE(header.has_index());

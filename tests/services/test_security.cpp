@@ -87,6 +87,20 @@ TEST_F(Security, AnIdentityWritesOnlyWhatItsPermissionsGrant) {
   EXPECT_THROW(
       (bus::Writer<msg::TableState, msg::TableStatePubSubType>(*away, bus::kTableStateTopic)),
       std::runtime_error);
+  // A player's identity acks on the players' topic (its resets) but cannot write the referee's
+  // acks (serves, removing the ball) or a sensor's.
+  auto agent = participant("foos-agent.home");
+  EXPECT_NO_THROW(
+      (bus::Writer<msg::SimControl, msg::SimControlPubSubType>(*agent, bus::kPlayerAckTopic)));
+  EXPECT_THROW(
+      (bus::Writer<msg::SimControl, msg::SimControlPubSubType>(*agent, bus::kRefereeAckTopic)),
+      std::runtime_error);
+  EXPECT_THROW(
+      (bus::Writer<msg::SimControl, msg::SimControlPubSubType>(*agent, bus::kSensorAckTopic)),
+      std::runtime_error);
+  EXPECT_THROW(
+      (bus::Writer<msg::SimControl, msg::SimControlPubSubType>(*away, bus::kPlayerAckTopic)),
+      std::runtime_error);
   // An identity with no files is refused at start, naming what is missing.
   ::setenv("FOOS_SECURITY_DIR", dir_.c_str(), 1);
   try {

@@ -46,7 +46,8 @@ class Bus {
   bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> home_commands{
       p, bus::rod_command_topic(0)};
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> sim_control{p, bus::kSimControlTopic};
-  bus::Writer<msg::SimControl, msg::SimControlPubSubType> acks{p, bus::kLockstepAckTopic};
+  // A player's acks (resets: the only action a player may take).
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> acks{p, bus::kPlayerAckTopic};
 
   std::optional<msg::TableState> state(const std::string& table) {
     std::lock_guard l(mutex);
@@ -330,7 +331,7 @@ TEST_F(Services, ResetPutsTheTableInTheGivenState) {
   c.table_id("t1");
   c.agent_id("experiment");
   c.kind(2);
-  c.role(3);
+  c.role(1);  // a player: it may reset
   c.action(3);
   c.ball_in_play(true);
   c.x_m(0.3);

@@ -244,10 +244,10 @@ TEST_F(VisionService, TrackOnAFolderGivesTheSameEstimatesAsTheDdsSource) {
   bus::Participant p("test");
   bus::Writer<msg::CameraFrame, msg::CameraFramePubSubType> frames(p, bus::kCameraFrameTopic);
   // As in lockstep: each frame is its tick's last, and the next goes once its ack is back (on
-  // foos/lockstep_ack, once the service's ack writer has matched this reader).
+  // foos/lockstep_ack/sensor, once the service's ack writer has matched this reader).
   std::atomic<uint64_t> acked{0};
   bus::Reader<msg::SimControl, msg::SimControlPubSubType> ack_reader(
-      p, bus::kLockstepAckTopic, [&](msg::SimControl&& c) {
+      p, bus::kSensorAckTopic, [&](msg::SimControl&& c) {
         if (c.agent_id() != "foos-vision") return;
         if (c.kind() == static_cast<uint8_t>(lockstep::Kind::Ack)) acked = c.tick();
       });

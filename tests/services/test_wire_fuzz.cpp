@@ -216,7 +216,7 @@ TEST_F(WireFuzz, MalformedSamplesOnEveryTopicAreCountedAndNoServiceDies) {
        malformed(wire<SimControl, SimControlPubSubType>(sc),
                  wire<SimControl, SimControlPubSubType>(sc_b)),
        {"foos-sim", "foos-control.home", "foos-recorder"}},
-      {bus::kLockstepAckTopic,
+      {bus::kRefereeAckTopic,
        "foos::msg::SimControl",
        malformed(wire<SimControl, SimControlPubSubType>(sc),
                  wire<SimControl, SimControlPubSubType>(sc_b)),

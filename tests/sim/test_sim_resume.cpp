@@ -159,11 +159,14 @@ TEST(SimResume, ASaveFallsDueAfterAGoalAndEverySoMuchTableTime) {
   ControlMessage shot;
   shot.agent_id = "ref";
   shot.kind = static_cast<uint8_t>(Kind::Ack);
-  shot.role = static_cast<uint8_t>(Role::Observer);
+  shot.role = static_cast<uint8_t>(Role::Referee);
   shot.tick = t.tick();
   shot.action = static_cast<uint8_t>(Action::PlaceBall);
   shot.x_m = model.half_length_m - 0.05, shot.y_m = 0.0, shot.vx_mps = 2.0;
   t.on_control(shot);
+  ControlMessage bye = shot;  // the referee leaves: the table runs free again
+  bye.kind = static_cast<uint8_t>(Kind::Unregister);
+  t.on_control(bye);
   const size_t before = saves.size();
   loop.advance(10);
   ASSERT_EQ(t.state().score[0], 1);

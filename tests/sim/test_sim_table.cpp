@@ -86,24 +86,58 @@ TEST_F(SimTableTest, BadBytesAreDroppedNamingTheField) {
   EXPECT_EQ(drops.back(), "unknown value: sim_control action 6 is unknown (0..3)");
 }
 
-// Registrations on sim_control, acks on lockstep_ack: a message on the other topic is dropped
-// with its reason and does nothing.
+// Registrations on sim_control, acks on their role's lockstep_ack topic: a message on another
+// topic is dropped with its reason and does nothing.
 TEST_F(SimTableTest, AMessageOnTheWrongTopicIsDroppedNamingIt) {
-  table.on_control(message("ref", Kind::Register, Role::Referee), SimTable::Via::LockstepAck);
+  table.on_control(message("ref", Kind::Register, Role::Referee), SimTable::Via::RefereeAck);
   EXPECT_TRUE(table.roster().agents().empty());
   ASSERT_EQ(drops.size(), 1u);
-  EXPECT_EQ(drops.back(),
-            "wrong topic: kind 0 from ref on foos/lockstep_ack: only acks (2) go there");
+  EXPECT_EQ(drops.back(), "wrong topic: kind 0 from ref on an ack topic: only acks (2) go there");
   table.on_control(message("ref", Kind::Register, Role::Referee), SimTable::Via::SimControl);
   table.begin_tick();
   table.on_control(place(0, 0.1, -0.05, 1.0, 0.0), SimTable::Via::SimControl);
   EXPECT_EQ(drops.back(),
-            "wrong topic: an ack from ref on foos/sim_control: acks go on foos/lockstep_ack");
+            "wrong topic: an ack from ref on foos/sim_control: acks go on "
+            "foos/lockstep_ack/<role>");
+  // A referee's ack on the players' topic (which a player's permissions grant).
+  table.on_control(place(0, 0.1, -0.05, 1.0, 0.0), SimTable::Via::PlayerAck);
+  EXPECT_EQ(drops.back(), "wrong topic: an ack of ref as referee on foos/lockstep_ack/player");
   EXPECT_FALSE(table.answered());
   EXPECT_FALSE(table.state().ball.in_play);
-  table.on_control(place(0, 0.1, -0.05, 1.0, 0.0), SimTable::Via::LockstepAck);
+  table.on_control(place(0, 0.1, -0.05, 1.0, 0.0), SimTable::Via::RefereeAck);
   EXPECT_TRUE(table.answered());
   EXPECT_TRUE(table.state().ball.in_play);
+}
+
+// Each action only as its role allows: a player does not serve, a referee does not reset, a
+// sensor and an observer take no action, only the referee pauses; an agent that registered in
+// one role cannot claim another. Nothing refused is obeyed.
+TEST_F(SimTableTest, AnActionOutsideItsRoleIsRefused) {
+  ControlMessage player = message("p", Kind::Register, Role::Player);
+  player.side = 0;
+  table.on_control(player);
+  table.on_control(message("vision", Kind::Register, Role::Sensor));
+  table.begin_tick();
+  ControlMessage serve = message("p", Kind::Ack, Role::Player, 0, Action::PlaceBall);
+  serve.x_m = 0.1;
+  table.on_control(serve, SimTable::Via::PlayerAck);
+  EXPECT_EQ(drops.back(), "not allowed: place ball from p, a player");
+  table.on_control(message("vision", Kind::Ack, Role::Sensor, 0, Action::RemoveBall),
+                   SimTable::Via::SensorAck);
+  EXPECT_EQ(drops.back(), "not allowed: remove ball from vision, a sensor");
+  table.on_control(message("ref", Kind::Ack, Role::Referee, 0, Action::Reset),
+                   SimTable::Via::RefereeAck);
+  EXPECT_EQ(drops.back(), "not allowed: reset from ref, a referee");
+  table.on_control(message("p", Kind::Pause, Role::Player), SimTable::Via::SimControl);
+  EXPECT_EQ(drops.back(), "not allowed: pause from p, a player");
+  EXPECT_FALSE(table.paused());
+  table.on_control(message("obs", Kind::Ack, Role::Observer, 0), SimTable::Via::Any);
+  EXPECT_EQ(drops.back(), "not allowed: an ack from obs, an observer");
+  table.on_control(message("p", Kind::Register, Role::Referee), SimTable::Via::SimControl);
+  EXPECT_EQ(drops.back(), "inconsistent: p registered as player, now claims referee");
+  EXPECT_EQ(table.roster().find("p")->role, Role::Player);
+  EXPECT_FALSE(table.state().ball.in_play);
+  EXPECT_EQ(drops.size(), 6u);
 }
 
 TEST_F(SimTableTest, AnAckPlacesTheBallOnceAndAFutureAckIsStale) {

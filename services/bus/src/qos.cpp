@@ -29,7 +29,8 @@ struct TopicQos {
 //   recorder) had acknowledged it, and the recording lost it.
 // - sim_control: transient-local, last per agent (keyed by agent id): a simulator that starts
 //   after its agents still learns who registered.
-// - lockstep_ack: the same, so that an ack written before the simulator's reader matched still
+// - lockstep_ack/<role>: the same, so that an ack written before the simulator's reader matched
+// still
 //   arrives; an agent has at most one ack outstanding (the next tick comes only after it), and
 //   stale ones carry their tick and are ignored.
 // - ball: reliable, short history: agents in lockstep read each estimate.
@@ -43,7 +44,8 @@ TopicQos topic_qos(const std::string& topic) {
       topic == "foos/home/motor_command" || topic == "foos/away/motor_command")
     return {true, false, 16};
   if (topic == "foos/match") return {true, true, 1, 32};
-  if (topic == "foos/sim_control" || topic == "foos/lockstep_ack") return {true, true, 1};
+  if (topic == "foos/sim_control" || topic.rfind("foos/lockstep_ack/", 0) == 0)
+    return {true, true, 1};
   if (topic == "foos/ball") return {true, false, 16};
   if (topic == "foos/diagnostics") return {true, true, 1};
   if (topic == "foos/camera_frame") return {true, false, 4};

@@ -65,6 +65,34 @@ const char* to_string(Role role) {
   return "?";
 }
 
+bool allowed(Role role, Kind kind) {
+  switch (kind) {
+    case Kind::Register:
+    case Kind::Unregister:
+      return true;
+    case Kind::Ack:
+      return role == Role::Referee || role == Role::Sensor || role == Role::Player;
+    case Kind::Pause:
+    case Kind::Resume:
+      return role == Role::Referee || role == Role::Observer;
+  }
+  return false;
+}
+
+bool allowed(Role role, Action action) {
+  if (!allowed(role, Kind::Ack)) return false;
+  switch (action) {
+    case Action::None:
+      return true;
+    case Action::PlaceBall:
+    case Action::RemoveBall:
+      return role == Role::Referee;
+    case Action::Reset:
+      return role == Role::Player;
+  }
+  return false;
+}
+
 Roster::Roster(std::vector<Role> waits_for) : waits_for_(std::move(waits_for)) {}
 
 bool Roster::add(const std::string& id, Role role, int side, uint32_t period_ticks) {

@@ -24,6 +24,11 @@ const SimTableConfig& checked(const SimTableConfig& c) {
   return c;
 }
 
+// "a referee", "an observer".
+const char* article(lockstep::Role role) {
+  return role == lockstep::Role::Observer ? "an" : "a";
+}
+
 }  // namespace
 
 SimTable::SimTable(const sim2d::TableModel& model, const SimTableConfig& config)
@@ -64,23 +69,40 @@ void SimTable::on_control(const ControlMessage& c, Via via) {
   const std::optional<Kind> kind = lockstep::kind_of(c.kind);
   if (!kind) return drop("unknown value", "sim_control kind " + std::to_string(c.kind) + " (0..4)");
   if (via == Via::SimControl && *kind == Kind::Ack)
-    return drop("wrong topic",
-                "an ack from " + c.agent_id + " on foos/sim_control: acks go on foos/lockstep_ack");
-  if (via == Via::LockstepAck && *kind != Kind::Ack)
+    return drop("wrong topic", "an ack from " + c.agent_id +
+                                   " on foos/sim_control: acks go on foos/lockstep_ack/<role>");
+  const bool ack_topic = via == Via::RefereeAck || via == Via::SensorAck || via == Via::PlayerAck;
+  if (ack_topic && *kind != Kind::Ack)
     return drop("wrong topic", "kind " + std::to_string(c.kind) + " from " + c.agent_id +
-                                   " on foos/lockstep_ack: only acks (2) go there");
+                                   " on an ack topic: only acks (2) go there");
   if (*kind == Kind::Unregister) {
     roster_.remove(c.agent_id);
     return;
   }
   const std::optional<Role> role = lockstep::role_of(c.role);
   if (!role) return drop("unknown value", "sim_control role " + std::to_string(c.role));
+  const Role topic_role = via == Via::RefereeAck  ? Role::Referee
+                          : via == Via::SensorAck ? Role::Sensor
+                                                  : Role::Player;
+  if (ack_topic && *role != topic_role)
+    return drop("wrong topic", "an ack of " + c.agent_id + " as " + lockstep::to_string(*role) +
+                                   " on foos/lockstep_ack/" + lockstep::to_string(topic_role));
+  // An agent keeps the role it registered with: a message claiming another is refused.
+  if (const lockstep::Agent* known = roster_.find(c.agent_id); known && known->role != *role)
+    return drop("inconsistent", c.agent_id + " registered as " + lockstep::to_string(known->role) +
+                                    ", now claims " + lockstep::to_string(*role));
+  if ((*kind == Kind::Pause || *kind == Kind::Resume) && !lockstep::allowed(*role, *kind))
+    return drop("not allowed", std::string(lockstep::to_string(*kind)) + " from " + c.agent_id +
+                                   ", " + article(*role) + " " + lockstep::to_string(*role));
   // Any message of an agent registers it (the topic keeps only each agent's last message).
   if (roster_.add(c.agent_id, *role, c.side, c.period_ticks))
     log("agent " + c.agent_id + " registered");
   if (*kind == Kind::Pause) paused_ = true;
   if (*kind == Kind::Resume) paused_ = false;
   if (*kind != Kind::Ack) return;
+  if (!lockstep::allowed(*role, Kind::Ack))
+    return drop("not allowed", "an ack from " + c.agent_id + ", " + article(*role) + " " +
+                                   lockstep::to_string(*role));
   if (c.epoch != epoch_)
     return drop("stale", "ack of " + c.agent_id + " for epoch " + std::to_string(c.epoch) +
                              " tick " + std::to_string(c.tick) + " (the table is at epoch " +
@@ -99,6 +121,9 @@ void SimTable::on_control(const ControlMessage& c, Via via) {
   if (!action)
     return drop("unknown value",
                 "sim_control action " + std::to_string(c.action) + " is unknown (0..3)");
+  if (!lockstep::allowed(*role, *action))
+    return drop("not allowed", std::string(lockstep::to_string(*action)) + " from " + c.agent_id +
+                                   ", " + article(*role) + " " + lockstep::to_string(*role));
   const bool places_ball =
       *action == Action::PlaceBall || (*action == Action::Reset && c.ball_in_play);
   const double r = model_.ball_radius_m;

@@ -41,8 +41,13 @@ inline constexpr const char* kMatchTopic = "foos/match";
 inline constexpr const char* kSimControlTopic = "foos/sim_control";
 // Lockstep acks (SimControl of kind 2), apart from the registrations on sim_control: only
 // foos-sim (and the recorder) reads them, so a referee's ack of each decision tick does not wake
-// the controls, which read sim_control for their players' registrations.
-inline constexpr const char* kLockstepAckTopic = "foos/lockstep_ack";
+// the controls, which read sim_control for their players' registrations. A topic per role that
+// acks, so that DDS Security's permissions let each role write only its own and foos-sim takes
+// from each topic only its role's actions (docs/spec.md 5): the referee's (serve, remove the
+// ball), a sensor's (none), a player's (reset the table).
+inline constexpr const char* kRefereeAckTopic = "foos/lockstep_ack/referee";
+inline constexpr const char* kSensorAckTopic = "foos/lockstep_ack/sensor";
+inline constexpr const char* kPlayerAckTopic = "foos/lockstep_ack/player";
 inline constexpr const char* kDiagnosticsTopic = "foos/diagnostics";
 inline constexpr const char* kCameraFrameTopic = "foos/camera_frame";
 

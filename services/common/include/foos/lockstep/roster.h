@@ -29,6 +29,13 @@ const char* to_string(Kind kind);
 const char* to_string(Action action);
 const char* to_string(Role role);
 
+// What a role may ask of the table (docs/spec.md 5): a referee serves, removes the ball, pauses
+// and resumes; an observer (an operator's display) pauses and resumes; a player (an agent that
+// plays episodes, Star-Kick's trials) resets the table; a sensor acks without an action; a
+// control answers with motor commands, not acks. Registering and unregistering are everyone's.
+bool allowed(Role role, Kind kind);
+bool allowed(Role role, Action action);
+
 inline constexpr uint64_t kNever = UINT64_MAX;  // no tick answered yet
 
 struct Agent {

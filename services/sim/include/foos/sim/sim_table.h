@@ -73,13 +73,16 @@ class SimTable {
   // resume: dropped as "stale", not obeyed); a tick ahead of the table is dropped as such.
   void on_motor(int side, const control::SideMotors& motors, uint64_t tick, uint32_t epoch);
   // The topic a message came on: registrations, unregistrations, pause and resume on
-  // foos/sim_control, acks on foos/lockstep_ack (docs/spec.md); a message on the wrong one is
-  // dropped. Any: either (tests, in-process use).
-  enum class Via { Any, SimControl, LockstepAck };
+  // foos/sim_control, acks on their role's foos/lockstep_ack/<role> (docs/spec.md 5); a message
+  // on the wrong one is dropped. Any: whichever fits (tests, in-process use).
+  enum class Via { Any, SimControl, RefereeAck, SensorAck, PlayerAck };
   // A sim_control or lockstep_ack message (of this table). Any message but Unregister
   // registers its agent; an ack counts once and carries its action, refused when the ball
   // would be placed outside the field, not finite or faster than 20 m/s. An ack of another
-  // epoch is stale: dropped, its action not taken.
+  // epoch is stale: dropped, its action not taken. Each action only as its role allows
+  // (lockstep::allowed): a referee serves and removes the ball and pauses, an observer pauses,
+  // a player resets, a sensor only acks, a control and an observer do not ack; anything else is
+  // dropped as "not allowed".
   void on_control(const ControlMessage& message, Via via = Via::Any);
 
   // The tick being published, answered and stepped (0 at the start).
