@@ -192,6 +192,39 @@ TEST_F(Services, TwoTablesInOneDomainDoNotSeeEachOthersCommands) {
   EXPECT_EQ(b.dropped("foos-sim@t-b"), 0u);
 }
 
+// Two writers of one side's motor commands (a second control started by mistake, a stale
+// one): only the stronger drives the rods (OWNERSHIP EXCLUSIVE, qos.h); the weaker's commands,
+// written as often, move nothing. Once the stronger is gone, the weaker takes over.
+TEST_F(Services, OnlyTheStrongestWriterOfASidesMotorCommandsDrivesItsRods) {
+  ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "realtime"}, log("sim_own"));
+  Bus b;
+  ASSERT_TRUE(eventually([&] { return b.state("t1").has_value(); })) << sim.output();
+  using MotorWriter = bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType>;
+  auto strong = std::make_unique<MotorWriter>(b.p, bus::motor_command_topic(0), 20);
+  auto weak = std::make_unique<MotorWriter>(b.p, bus::motor_command_topic(0), 10);
+  ASSERT_TRUE(strong->wait_for_readers(1, 5000ms));
+  ASSERT_TRUE(weak->wait_for_readers(1, 5000ms));
+  auto lateral = [&] { return b.state("t1")->rods()[3].lateral().position(); };
+  double lowest = 0;
+  for (int i = 0; i < 40; ++i) {
+    strong->write(motor("t1", 0, 0.5f));
+    weak->write(motor("t1", 0, -0.5f));
+    std::this_thread::sleep_for(10ms);
+    lowest = std::min(lowest, lateral());
+  }
+  EXPECT_GT(lateral(), 0.02) << sim.output();
+  EXPECT_GE(lowest, 0.0);  // never one step the weaker's way
+  const double before = lateral();
+  strong.reset();  // its writer deleted: the weaker owns the side now
+  ASSERT_TRUE(eventually(
+      [&] {
+        weak->write(motor("t1", 0, -0.5f));
+        return lateral() < before - 0.02;
+      },
+      3s))
+      << sim.output();
+}
+
 TEST_F(Services, KilledControlsRodsHoldWithinTheWatchdogTime) {
   ChildProcess sim({bin("foos-sim"), "--table-id", "t1", "--clock", "lockstep",
                     "--lockstep-timeout-s", "0.5", "--wait-agents", "2"},

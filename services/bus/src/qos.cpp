@@ -1,10 +1,30 @@
 #include "foos/bus/qos.h"
 
+#include <algorithm>
+#include <chrono>
+#include <climits>
 #include <stdexcept>
 
 namespace foos::bus {
 
 namespace dds = eprosima::fastdds::dds;
+
+// Two controls of one side (a second one started by mistake, a stale one) would otherwise both
+// drive the same rods, their commands interleaved sample by sample.
+bool exclusive_topic(const std::string& topic) {
+  return topic == "foos/home/motor_command" || topic == "foos/away/motor_command";
+}
+
+int32_t process_ownership_strength() {
+  static const int32_t strength = [] {
+    constexpr int64_t k2026 = 1767225600;  // 2026-01-01T00:00:00Z
+    const int64_t now = std::chrono::duration_cast<std::chrono::seconds>(
+                            std::chrono::system_clock::now().time_since_epoch())
+                            .count();
+    return static_cast<int32_t>(std::clamp<int64_t>(now - k2026, 0, INT32_MAX));
+  }();
+  return strength;
+}
 
 namespace {
 
@@ -67,7 +87,9 @@ constexpr int kKeepAllReaderSamples = 5000;
 constexpr int kMaxInstances = 256;  // per keep-last reader or writer
 
 template <class Q>
-void apply(const TopicQos& t, Q& q, int keep_all_samples) {
+void apply(const std::string& topic, const TopicQos& t, Q& q, int keep_all_samples) {
+  // Readers and writers of a topic must agree on the kind, or they never match.
+  if (exclusive_topic(topic)) q.ownership().kind = dds::EXCLUSIVE_OWNERSHIP_QOS;
   q.reliability().kind =
       t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind =
@@ -94,11 +116,14 @@ void apply(const TopicQos& t, Q& q, int keep_all_samples) {
 
 }  // namespace
 
-dds::DataWriterQos writer_qos(const std::string& topic) {
+dds::DataWriterQos writer_qos(const std::string& topic, std::optional<int32_t> ownership_strength) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   TopicQos t = topic_qos(topic);
   if (t.writer_depth > 0) t.depth = t.writer_depth;
-  apply(t, q, kKeepAllWriterSamples);
+  apply(topic, t, q, kKeepAllWriterSamples);
+  if (exclusive_topic(topic))
+    q.ownership_strength().value =
+        static_cast<uint32_t>(ownership_strength.value_or(process_ownership_strength()));
   if (t.depth == 0)
     q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
   // A full keep-all reader blocks the writer this long before the write fails.
@@ -118,7 +143,7 @@ dds::DataReaderQos reader_qos(const std::string& topic, bool keep_all) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   TopicQos t = topic_qos(topic);
   if (keep_all) t.depth = 0;
-  apply(t, q, kKeepAllReaderSamples);
+  apply(topic, t, q, kKeepAllReaderSamples);
   return q;
 }
 

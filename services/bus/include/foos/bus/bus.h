@@ -132,7 +132,9 @@ class Participant;
 template <class T, class PubSubType>
 class Writer {
  public:
-  Writer(Participant& p, const std::string& topic);
+  // `ownership_strength`: on an exclusive topic (qos.h), this writer's; none: the process's.
+  Writer(Participant& p, const std::string& topic,
+         std::optional<int32_t> ownership_strength = std::nullopt);
   ~Writer();
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -243,10 +245,13 @@ class Participant {
 };
 
 template <class T, class P>
-Writer<T, P>::Writer(Participant& p, const std::string& topic) : participant_(p) {
+Writer<T, P>::Writer(Participant& p, const std::string& topic,
+                     std::optional<int32_t> ownership_strength)
+    : participant_(p) {
   topic_ = p.topic<P>(topic);
   listener_.matched = &matched_;
-  writer_ = p.publisher()->create_datawriter(topic_, writer_qos(topic), &listener_);
+  writer_ =
+      p.publisher()->create_datawriter(topic_, writer_qos(topic, ownership_strength), &listener_);
   if (!writer_) throw std::runtime_error("cannot create a writer on " + topic);
 }
 
