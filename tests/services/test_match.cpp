@@ -265,6 +265,61 @@ TEST_F(Match, KilledRecorderControlAndPlayerAreRestartedAndTheMatchEnds) {
   EXPECT_GT(states, reader.segments()[1].samples_before / 20);  // both segments hold states
 }
 
+// Eight tables in one DDS domain at once, each its whole lockstep match cluster (56 processes on
+// the machine's cores): all finish with a final score, none hears another (each recording
+// holds only its own table; each recorder's guard counted the others' samples as foreign),
+// none drops a sample, and they ran side by side: every table's first state came before any
+// table's last (no table waited for another to end, as a third table did with Fast DDS's
+// default of 10 instances per reader). Slow: 31-37 s on 2 cores.
+TEST_F(Match, EightTablesInOneDomainPlayAtOnceWithoutCrossTalk) {
+  constexpr int kTables = 8;
+  std::vector<std::unique_ptr<ChildProcess>> clusters;
+  for (int i = 0; i < kTables; ++i) {
+    std::vector<std::string> argv =
+        up({"FIRST_TO=1", "TIME_LIMIT_S=12", "SEED=" + std::to_string(i)});
+    for (std::string& a : argv)
+      if (a == "TABLE_ID=t") a = "TABLE_ID=table-" + std::to_string(i);
+    clusters.push_back(
+        std::make_unique<ChildProcess>(argv, out_ + "/up-" + std::to_string(i) + ".log"));
+  }
+  double latest_first = 0, earliest_last = 1e300;
+  for (int i = 0; i < kTables; ++i) {
+    const std::string table = "table-" + std::to_string(i);
+    ASSERT_EQ(clusters[i]->wait(300s), 0) << table << ":\n" << clusters[i]->output();
+    const std::string log = clusters[i]->output();
+    EXPECT_TRUE(std::regex_search(log, std::regex("final score: home \\d+ : \\d+ away"))) << log;
+    // Nothing refused but the stale answers of a simulator's old run: Debian's Fast DDS 2.9.1
+    // keeps its assertions, and with 56 participants coming and going one foos-sim aborted in
+    // PDP::check_remote_participant_liveliness (once in five runs here); the launcher restarted
+    // it, it resumed from its state file, and its old run's acks were dropped as stale.
+    for (size_t at = log.find("foos-sim: dropped ("); at != std::string::npos;
+         at = log.find("foos-sim: dropped (", at + 1))
+      EXPECT_NE(log.substr(at, log.find('\n', at) - at).find(": stale: "), std::string::npos)
+          << table << ": " << log.substr(at, log.find('\n', at) - at);
+    EXPECT_GT(
+        number_after(log, "foos/table_state: " +
+                              std::to_string(number_after(log, "foos/table_state: ")) + " (+"),
+        0)
+        << table << ": its recorder saw no other table's states\n"
+        << log;
+    recording::RecordingReader reader(out_ + "/match-" + table + ".rec");
+    msg::TableState state;
+    double first = -1, last = -1;
+    for (recording::Sample s; reader.next(s);) {
+      ASSERT_TRUE(recording::decode(s).has_value()) << s.topic;
+      if (s.topic != bus::kTableStateTopic || !recording::decode(s.cdr, state)) continue;
+      ASSERT_EQ(state.table_id(), table);
+      if (first < 0) first = s.receive_unix_s;
+      last = s.receive_unix_s;
+    }
+    EXPECT_EQ(reader.end(), recording::RecordingReader::End::kClean) << reader.problem();
+    ASSERT_GE(first, 0) << table;
+    latest_first = std::max(latest_first, first);
+    earliest_last = std::min(earliest_last, last);
+  }
+  EXPECT_LT(latest_first, earliest_last);
+}
+
 // deploy/clusters/match-vision.yaml: the simulator's camera -> foos-vision -> foos/ball ->
 // the players, who never see the true ball. The match plays to its end, the vision sees the
 // ball in most frames, and (in lockstep) nearly every decision had its tick's estimate.
