@@ -45,6 +45,11 @@ identities=(
   "foos-recorder|foos/diagnostics|*"
   "foos-replay|*|foos/diagnostics"
   "foos-observer|foos/diagnostics|*"
+  # tests/bench/bench_bus's own processes, so that it measures the secured bus too
+  "bench-ping|foos/bench/ping|foos/bench/pong"
+  "bench-pong|foos/bench/pong|foos/bench/ping"
+  "bench-player.home|foos/home/rod_command foos/sim_control|foos/table_state"
+  "bench-player.away|foos/away/rod_command foos/sim_control|foos/table_state"
 )
 
 grants=""

@@ -6,7 +6,9 @@
 //     the in-process rate of the same physics,
 //  4. the same for the whole match cluster of the README's main job (deploy/clusters/match.yaml:
 //     classic players, referee and recorder too, 7 processes) over the same table time.
-// usage: bench_bus [table seconds (default 20)]; internal modes: --pong, --echo-player SIDE
+// usage: bench_bus [table seconds (default 20)]; internal modes: --pong, --echo-player SIDE.
+// With FOOS_SECURITY_DIR set (deploy/security/make-certs.sh makes the bench's identities too)
+// every process runs secured: the cost of DDS Security, side by side with a run without.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -230,6 +232,11 @@ int main(int argc, char** argv) {
   const LockstepStats match = lockstep_stats(match_log);
   if (!match.ok) return 1;
   const double in_proc = in_process_decisions_per_s();
+  const char* secured = std::getenv("FOOS_SECURITY_DIR");
+  std::printf("bus: %s\n",
+              secured && *secured
+                  ? (std::string("secured (FOOS_SECURITY_DIR=") + secured + ")").c_str()
+                  : "unsecured (set FOOS_SECURITY_DIR to measure DDS Security)");
   std::printf("%-58s %12s %12s %10s\n", "case", "median", "p99", "ratio");
   std::printf("%-58s %10.1f us %10.1f us %10s\n", "raw DDS ping-pong round trip, 2 processes",
               raw.median_us, raw.p99_us, "1.00");
