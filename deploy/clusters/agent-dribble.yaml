@@ -46,6 +46,7 @@ cluster:
       command: ["${FOOS_BIN}/foos-agent", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--side", "${SIDE}", "--policy", "${POLICY}",
                 "--reset-episodes", "--episode-seed", "${EPISODE_SEED}",
-                "--episode-s", "${EPISODE_S}", "--lesson", "${LESSON}"]
+                "--episode-s", "${EPISODE_S}", "--lesson", "${LESSON}",
+                "--wait-command-readers", "2"]
       depends_on: [control]
       restart: never

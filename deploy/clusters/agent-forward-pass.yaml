@@ -50,7 +50,8 @@ cluster:
     - name: opponent
       command: ["${FOOS_BIN}/foos-opponent", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--side", "away", "--rod", "midfield", "--player", "${OPPONENT}",
-                "--player-seed", "${OPPONENT_SEED}"]
+                "--player-seed", "${OPPONENT_SEED}",
+                "--wait-command-readers", "2"]
       depends_on: [control-away]
     # A policy file that does not load ends it with status 2 and the file's name: not restarted.
     - name: agent
@@ -58,6 +59,7 @@ cluster:
                 "--side", "home", "--policy", "${POLICY}", "--opponent", "${OPPONENT}",
                 "--lesson", "4",
                 "--reset-episodes", "--episode-seed", "${EPISODE_SEED}",
-                "--episode-s", "${EPISODE_S}"]
+                "--episode-s", "${EPISODE_S}",
+                "--wait-command-readers", "2"]
       depends_on: [control-home]
       restart: never

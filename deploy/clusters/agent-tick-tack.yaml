@@ -44,6 +44,7 @@ cluster:
       command: ["${FOOS_BIN}/foos-agent", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--side", "${SIDE}", "--policy", "${POLICY}",
                 "--reset-episodes", "--episode-seed", "${EPISODE_SEED}",
-                "--episode-s", "${EPISODE_S}"]
+                "--episode-s", "${EPISODE_S}",
+                "--wait-command-readers", "2"]
       depends_on: [control]
       restart: never

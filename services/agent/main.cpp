@@ -53,8 +53,9 @@ struct Options {
                              // the task's own for the episode
   bool reset_episodes = false;
   uint64_t episode_seed = 1000;
-  double episode_s = 0;     // 0: the task's own (tick-tack's 500 decisions of 20 ms: 10 s)
-  std::string log_actions;  // CSV of every decision: tick, observation, action
+  double episode_s = 0;          // 0: the task's own (tick-tack's 500 decisions of 20 ms: 10 s)
+  std::string log_actions;       // CSV of every decision: tick, observation, action
+  int wait_command_readers = 0;  // register only once this many command readers matched
 };
 
 struct ConfigFailure : config::ConfigError {
@@ -104,9 +105,12 @@ class Agent {
                             (o_.reset_episodes ? ", resetting episodes" : ""));
     auto last_diag = std::chrono::steady_clock::now();
     service::Announcer announcer;
+    bool ready = false;  // enough readers of its commands (--wait-command-readers)
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
       const auto now = std::chrono::steady_clock::now();
-      if (announcer.due(control_writer_.matched(), now)) control_writer_.write(registration());
+      if (service::registration_due(command_writer_.matched(), o_.wait_command_readers,
+                                    control_writer_.matched(), announcer, ready))
+        control_writer_.write(registration());
       std::lock_guard lock(mutex_);
       if (now - last_diag > std::chrono::seconds(1)) {
         diagnostics_writer_.write(
@@ -274,6 +278,7 @@ int main(int argc, char** argv) {
   app.add_option("--policy", o.policy, "policy file (foos train's policy.pb, learning/policies/)")
       ->required();
   service::add_ball_options(app, o.ball, o.ball_wait_s);
+  service::add_wait_command_readers_option(app, o.wait_command_readers);
   app.add_flag("--stochastic", o.stochastic, "sample the actions (default: the most likely)");
   app.add_option("--policy-seed", o.policy_seed, "seed of the sampled actions")
       ->capture_default_str();

@@ -32,6 +32,7 @@ struct Options {
   // Lockstep: wall time to wait for the tick's ball estimate. Generous: on a loaded machine the
   // vision took over 50 ms now and then; only a dead vision service makes it expire.
   double ball_wait_s = 0.5;
+  int wait_command_readers = 0;  // register only once this many command readers matched
 };
 
 // A bad player spec is a configuration error (exit status 2), named with the option.
@@ -75,8 +76,11 @@ class Opponent {
     // Announces every 2 s for late controls; a state left waiting for its ball estimate is
     // decided on the latest one after ball_wait_s.
     service::Announcer announcer;  // also at once when a sim_control reader matches
+    bool ready = false;            // enough readers of its commands (--wait-command-readers)
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
-      if (announcer.due(control_writer_.matched())) announce();
+      if (service::registration_due(command_writer_.matched(), o_.wait_command_readers,
+                                    control_writer_.matched(), announcer, ready))
+        announce();
       std::lock_guard lock(mutex_);
       input_.poll(std::chrono::steady_clock::now());
       heartbeat_.beat(last_time_s_, drops_);
@@ -155,5 +159,6 @@ int main(int argc, char** argv) {
   app.add_option("--player-seed", o.player_seed, "seed of the player's own randomness")
       ->capture_default_str();
   service::add_ball_options(app, o.ball, o.ball_wait_s);
+  service::add_wait_command_readers_option(app, o.wait_command_readers);
   return service::run_service("foos-opponent", argc, argv, app, [&] { return Opponent(o).run(); });
 }

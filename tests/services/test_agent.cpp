@@ -347,9 +347,11 @@ struct RecordingSummary {
 };
 
 // deploy/clusters/agent-tick-tack.yaml as `foos up` runs it: the recording holds the agent's
-// commands and the rod they moved. 4 s of table time, 200 decisions: the recorder's reader of
-// the (volatile) rod_command topic may match the agent's writer a second or more of table time
-// after the table started (34 of 100 recorded once in 2 s).
+// commands and the rod they moved. 4 s of table time, 200 decisions. The agent registers (and
+// the table starts) only once the recorder reads its commands (--wait-command-readers 2):
+// without that the recorder's reader of the volatile rod_command topic matched the writer a
+// second or more of table time late (34 of 100 recorded once in 2 s; one dribble run in a full
+// suite failed its 50).
 TEST_F(Agent, ClusterFileRunsThePolicy) {
   ChildProcess cluster(
       {bin("foos"), "up", std::string(FOOS_SOURCE_DIR) + "/deploy/clusters/agent-tick-tack.yaml",
@@ -358,7 +360,7 @@ TEST_F(Agent, ClusterFileRunsThePolicy) {
       log("up"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-tick-tack-t.rec");
-  EXPECT_GT(r.commands_of("foos-agent.home"), 50) << cluster.output();
+  EXPECT_GE(r.commands_of("foos-agent.home"), 190) << cluster.output();
   EXPECT_GT(r.hi[2] - r.lo[2], 0.01) << cluster.output();
 }
 
@@ -373,7 +375,7 @@ TEST_F(Agent, DribbleClusterFileRunsThePolicy) {
       log("up-dribble"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-dribble-t.rec");
-  EXPECT_GT(r.commands_of("foos-agent.home"), 50) << cluster.output();
+  EXPECT_GE(r.commands_of("foos-agent.home"), 190) << cluster.output();
   EXPECT_EQ(r.roles_of("foos-agent.home"), std::set<int>({2})) << cluster.output();
   EXPECT_GT(r.hi[2] - r.lo[2], 0.01) << cluster.output();
   EXPECT_GE(r.resets, 2) << cluster.output();  // the first episode and at least one more
@@ -381,9 +383,9 @@ TEST_F(Agent, DribbleClusterFileRunsThePolicy) {
 
 // deploy/clusters/agent-forward-pass.yaml: two players, each through its side's control: the
 // agent passes with its midfield and receives with its attack, foos-opponent's paper policy
-// drives the away midfield. 8 s of table time (about 3 s of wall time in lockstep): the recorder
-// must match two rod_command writers, and once recorded none of the opponent's commands in 4 s
-// while the machine was loaded (a training run and another cluster on its 2 cores).
+// drives the away midfield. 8 s of table time (about 3 s of wall time in lockstep), 400
+// decisions: both register only once the recorder reads their commands (--wait-command-readers
+// 2; without, it once recorded none of the opponent's commands in 4 s on a loaded machine).
 TEST_F(Agent, ForwardPassClusterFilePlaysTheAgentAgainstTheOpponentService) {
   const std::string policy = dir_ + "/forward_pass.pb";
   learning::save_policy(policy, random_task_policy("forward_pass", 24, 2));
@@ -394,9 +396,9 @@ TEST_F(Agent, ForwardPassClusterFilePlaysTheAgentAgainstTheOpponentService) {
       log("up-forward-pass"));
   ASSERT_EQ(cluster.wait(90s), 0) << cluster.output();
   const RecordingSummary r(dir_ + "/agent-forward-pass-t.rec");
-  EXPECT_GT(r.commands_of("foos-agent.home"), 50) << cluster.output();
+  EXPECT_GE(r.commands_of("foos-agent.home"), 380) << cluster.output();
   EXPECT_EQ(r.roles_of("foos-agent.home"), std::set<int>({2, 3})) << cluster.output();
-  EXPECT_GT(r.commands_of("foos-opponent.away"), 50) << cluster.output();
+  EXPECT_GE(r.commands_of("foos-opponent.away"), 380) << cluster.output();
   // Its midfield plays, its other rods are held raised.
   EXPECT_EQ(r.roles_of("foos-opponent.away"), std::set<int>({0, 1, 2, 3})) << cluster.output();
   // The oscillating opponent sweeps its midfield; the agent's rods move.

@@ -16,6 +16,23 @@ void add_ball_options(CLI::App& app, std::string& ball, double& ball_wait_s) {
       ->capture_default_str();
 }
 
+void add_wait_command_readers_option(CLI::App& app, int& readers) {
+  app.add_option("--wait-command-readers", readers,
+                 "register with the simulator only once this many readers of the rod commands "
+                 "matched (its control, and a recorder: 2)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+}
+
+bool registration_due(int matched_command_readers, int readers, int matched_sim_control_readers,
+                      Announcer& announcer, bool& ready) {
+  const bool was = ready;
+  ready = matched_command_readers >= readers;
+  if (!ready) return false;
+  const bool due = announcer.due(matched_sim_control_readers);
+  return due || !was;
+}
+
 PlayerInput::PlayerInput(bus::Participant& participant, const CommonOptions& common,
                          const std::string& ball, double ball_wait_s, std::mutex& mutex,
                          Decide decide)

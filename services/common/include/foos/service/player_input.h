@@ -18,6 +18,7 @@
 
 #include "foos/bus/bus.h"
 #include "foos/control/players.h"
+#include "foos/service/announcer.h"
 #include "foos/service/service.h"
 #include "foos/sim2d/table_state.h"
 
@@ -25,6 +26,15 @@ namespace foos::service {
 
 // --ball (truth or vision) and --ball-wait-s, PlayerInput's `ball` and `ball_wait_s`.
 void add_ball_options(CLI::App& app, std::string& ball, double& ball_wait_s);
+// --wait-command-readers: a player registers with the simulator (whose --wait-players holds
+// the table until it has) only once this many readers of its rod commands matched: its control
+// and a recorder, so that a lockstep table, which plays 200 decisions in a tenth of a second,
+// does not start before the recorder hears the player (0: at once).
+void add_wait_command_readers_option(CLI::App& app, int& readers);
+// The player's registration is due: its command writer has `readers` matched readers, and
+// `announcer` says it is time (or they just became enough). `ready` carries the last answer.
+bool registration_due(int matched_command_readers, int readers, int matched_sim_control_readers,
+                      Announcer& announcer, bool& ready);
 
 class PlayerInput {
  public:
