@@ -257,12 +257,17 @@ TEST_F(Match, KilledRecorderControlAndPlayerAreRestartedAndTheMatchEnds) {
         << log;
   EXPECT_NE(log.find("appending a segment to"), std::string::npos) << log;
   recording::RecordingReader reader(out_ + "/match-t.rec");
-  uint64_t states = 0;
-  for (recording::Sample s; reader.next(s);) states += s.topic == bus::kTableStateTopic;
+  // Table states on both sides of the segment: before it (the killed recorder's) and after.
+  std::vector<uint64_t> state_at;  // sample numbers of the table states
+  uint64_t n = 0;
+  for (recording::Sample s; reader.next(s); ++n)
+    if (s.topic == bus::kTableStateTopic) state_at.push_back(n);
   EXPECT_EQ(reader.end(), recording::RecordingReader::End::kClean) << reader.problem();
   ASSERT_EQ(reader.segments().size(), 2u);
-  EXPECT_GT(reader.segments()[1].samples_before, 0u);
-  EXPECT_GT(states, reader.segments()[1].samples_before / 20);  // both segments hold states
+  const uint64_t boundary = reader.segments()[1].samples_before;
+  ASSERT_FALSE(state_at.empty());
+  EXPECT_LT(state_at.front(), boundary);
+  EXPECT_GE(state_at.back(), boundary);
 }
 
 // Eight tables in one DDS domain at once, each its whole lockstep match cluster (56 processes on
@@ -290,16 +295,14 @@ TEST_F(Match, EightTablesInOneDomainPlayAtOnceWithoutCrossTalk) {
     EXPECT_TRUE(std::regex_search(log, std::regex("final score: home \\d+ : \\d+ away"))) << log;
     // Nothing refused but the stale answers of a simulator's old run: Debian's Fast DDS 2.9.1
     // keeps its assertions, and with 56 participants coming and going one foos-sim aborted in
-    // PDP::check_remote_participant_liveliness (once in five runs here); the launcher restarted
+    // PDP::check_remote_participant_liveliness (in 2 of about 9 runs here); the launcher restarted
     // it, it resumed from its state file, and its old run's acks were dropped as stale.
     for (size_t at = log.find("foos-sim: dropped ("); at != std::string::npos;
          at = log.find("foos-sim: dropped (", at + 1))
       EXPECT_NE(log.substr(at, log.find('\n', at) - at).find(": stale: "), std::string::npos)
           << table << ": " << log.substr(at, log.find('\n', at) - at);
-    EXPECT_GT(
-        number_after(log, "foos/table_state: " +
-                              std::to_string(number_after(log, "foos/table_state: ")) + " (+"),
-        0)
+    EXPECT_TRUE(std::regex_search(
+        log, std::regex("foos/table_state: \\d+ \\(\\+[1-9]\\d* of other tables")))
         << table << ": its recorder saw no other table's states\n"
         << log;
     recording::RecordingReader reader(out_ + "/match-" + table + ".rec");

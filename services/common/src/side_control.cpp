@@ -36,7 +36,6 @@ void SideControl::on_feedback(uint64_t tick, const control::TableFeedback& feedb
     epoch_ = epoch;
     roster_.restart();
     commands_ = {};
-    pending_.reset();
     std::vector<Early> early;
     early.swap(early_);
     for (const Early& e : early)

@@ -28,26 +28,24 @@ Decision Referee::on_state(uint64_t tick, uint32_t epoch, const sim2d::TableStat
   d.tick = tick;
   d.epoch = epoch;
   if (match_.ended()) return d;
-  const sim2d::MatchSnapshot& saved = match_.snapshot();
-  if (resumed_) {
+  if (first_) {
+    first_ = false;
     // A saved state of this table run younger than the table's clock, or of a later run than
     // the table's, is another run's (an aborted match whose simulator started afresh): a new
-    // match. A later run of the table than the saved one resumed while this referee was down.
-    const bool younger = epoch == saved.table_epoch && state.time_s + 1e-9 < saved.phase_start_s;
-    if (younger || epoch < saved.table_epoch) {
+    // match. A later run of the table than the saved one resumed while this referee was down:
+    // taken below as any resume.
+    const sim2d::MatchSnapshot& saved = match_.snapshot();
+    const bool another_run =
+        resumed_ && (epoch < saved.table_epoch ||
+                     (epoch == saved.table_epoch && state.time_s + 1e-9 < saved.phase_start_s));
+    if (another_run) {
       d.lines.push_back("the saved state is from another run (table epoch " +
                         std::to_string(epoch) + ", time " + std::to_string(state.time_s) +
                         " s; saved: epoch " + std::to_string(saved.table_epoch) + ", " +
                         std::to_string(saved.phase_start_s) + " s): a new match");
       match_ = sim2d::Match(rules_);
-      match_.set_table_epoch(epoch);
     }
-    seen_ = true;
-  }
-  resumed_ = false;
-  if (!seen_) {
-    match_.set_table_epoch(epoch);
-    seen_ = true;
+    if (!resumed_ || another_run) match_.set_table_epoch(epoch);
   }
   if (epoch != match_.snapshot().table_epoch) {
     d.lines.push_back("the table resumed as epoch " + std::to_string(epoch) + " at tick " +

@@ -49,8 +49,9 @@ std::string encode(const SimTable::Saved& s) {
   body += "paused " + number(s.paused ? 1 : 0) + "\n";
   body += "frame_index " + number(s.frame_index) + "\n";
   body += "next_frame_s " + number(s.next_frame_s) + "\n";
-  body += "state_bytes " + number(sim2d::encode(s.state).size()) + "\n";
-  body += sim2d::encode(s.state);
+  const std::string state = sim2d::encode(s.state);
+  body += "state_bytes " + number(state.size()) + "\n";
+  body += state;
   char crc[32];
   std::snprintf(crc, sizeof crc, "crc32 %08x\n", config::crc32(body));
   return body + crc;

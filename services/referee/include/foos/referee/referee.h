@@ -53,8 +53,8 @@ class Referee {
   sim2d::MatchRules rules_;
   int decision_ticks_;
   sim2d::Match match_;
-  bool resumed_;       // restored from a saved state, not yet checked against the table
-  bool seen_ = false;  // a table state arrived (its epoch is the match's table_epoch)
+  bool resumed_;       // restored from a saved state, checked against the first table state
+  bool first_ = true;  // no table state yet
   std::vector<sim2d::Event> events_;
 };
 
