@@ -25,8 +25,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # compose file validation in the tests
   docker-compose
-  # DDS Security's certificates and signed documents (deploy/security/make-certs.sh)
-  openssl
+  # DDS Security's certificates and signed documents (deploy/security/make-certs.sh); the bus
+  # hashes certificate subjects with libcrypto (services/bus/src/identity.cpp)
+  openssl libssl-dev
 )
 
 if [[ $install == 1 ]]; then

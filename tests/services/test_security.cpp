@@ -4,11 +4,14 @@
 // (the away control's identity cannot write home's rod commands).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <mutex>
 
 #include "child_process.h"
 #include "foos/bus/bus.h"
 #include "foos/service/convert.h"
+#include "foos/service/validate.h"
 
 namespace foos {
 namespace {
@@ -110,6 +113,84 @@ TEST_F(Security, AnIdentityWritesOnlyWhatItsPermissionsGrant) {
     EXPECT_NE(std::string(e.what()).find("foos-nobody/cert.pem"), std::string::npos) << e.what();
   }
   ::unsetenv("FOOS_SECURITY_DIR");
+}
+
+// An agent id is bound to the certificate of its writer: the away opponent's identity may
+// register itself on foos/sim_control (its permissions grant the topic) but not as the home
+// agent, nor send home's rod commands under its own name to a reader that gets them.
+TEST_F(Security, AnAgentIdIsTakenOnlyFromTheIdentityOfThatName) {
+  auto sim = participant("foos-sim");
+  auto away = participant("foos-opponent.away");
+  auto home = participant("foos-opponent.home");
+  EXPECT_TRUE(sim->secured());
+  EXPECT_EQ(sim->identity_of(sim->get()->guid()), "foos-sim");
+  std::mutex mutex;
+  std::vector<std::string> registered;
+  bus::Reader<msg::SimControl, msg::SimControlPubSubType> reader(
+      *sim, bus::kSimControlTopic,
+      [&](msg::SimControl&& m) {
+        std::lock_guard lock(mutex);
+        registered.push_back(m.agent_id());
+      },
+      true, service::checked<msg::SimControl>("t"));
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> forger(*away, bus::kSimControlTopic);
+  bus::Writer<msg::SimControl, msg::SimControlPubSubType> honest(*home, bus::kSimControlTopic);
+  ASSERT_TRUE(forger.wait_for_readers(1, 20000ms));
+  ASSERT_TRUE(honest.wait_for_readers(1, 20000ms));
+  EXPECT_EQ(sim->identity_of(away->get()->guid()), "foos-opponent.away");
+  EXPECT_EQ(sim->identity_of(home->get()->guid()), "foos-opponent.home");
+  const uint64_t impostors_before = [] {
+    for (const bus::GuardCounts& c : bus::guard_counts())
+      if (c.topic == bus::kSimControlTopic && c.dropped.count(bus::kImpostor))
+        return c.dropped.at(bus::kImpostor);
+    return uint64_t{0};
+  }();
+  forger.write(service::registration("t", "foos-opponent.home", lockstep::Role::Player, 0, 1));
+  forger.write(service::registration("t", "foos-referee", lockstep::Role::Referee, 255, 1));
+  forger.write(service::registration("t", "foos-opponent.away", lockstep::Role::Player, 1, 1));
+  honest.write(service::registration("t", "foos-opponent.home", lockstep::Role::Player, 0, 1));
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    {
+      std::lock_guard lock(mutex);
+      if (registered.size() >= 2) break;
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  std::this_thread::sleep_for(100ms);  // time for anything more to arrive (none should)
+  std::lock_guard lock(mutex);
+  std::sort(registered.begin(), registered.end());
+  EXPECT_EQ(registered, (std::vector<std::string>{"foos-opponent.away", "foos-opponent.home"}));
+  uint64_t impostors = 0;
+  for (const bus::GuardCounts& c : bus::guard_counts())
+    if (c.topic == bus::kSimControlTopic && c.dropped.count(bus::kImpostor))
+      impostors = c.dropped.at(bus::kImpostor);
+  EXPECT_EQ(impostors - impostors_before, 2u);
+}
+
+// The subject hash PKI-DH puts in a secured participant's GUID: ours agrees with Fast DDS's for
+// every identity make-certs.sh makes, and a subject of another name or form does not match.
+TEST_F(Security, ASubjectMatchesOnlyTheGuidMadeFromIt) {
+  for (const std::string name : {"foos-sim", "foos-control.home", "foos-referee"}) {
+    auto p = participant(name);
+    bus::GuidPrefix prefix;
+    const auto& g = p->get()->guid().guidPrefix.value;
+    std::copy(std::begin(g), std::end(g), prefix.begin());
+    EXPECT_TRUE(bus::subject_matches_guid("/C=XX/O=Foos/CN=" + name, prefix)) << name;
+    EXPECT_FALSE(bus::subject_matches_guid("/C=XX/O=Foos/CN=" + name + "x", prefix)) << name;
+    EXPECT_FALSE(bus::subject_matches_guid("/CN=" + name, prefix)) << name;
+    EXPECT_FALSE(bus::subject_matches_guid("CN=" + name, prefix)) << name;
+    EXPECT_FALSE(bus::subject_matches_guid("", prefix)) << name;
+    EXPECT_EQ(bus::common_name("/C=XX/O=Foos/CN=" + name), name);
+  }
+  EXPECT_EQ(bus::common_name("/C=XX/O=Foos"), "");
+  // An unsecured participant's GUID carries no subject.
+  auto open = participant("", "open");
+  bus::GuidPrefix prefix;
+  const auto& g = open->get()->guid().guidPrefix.value;
+  std::copy(std::begin(g), std::end(g), prefix.begin());
+  EXPECT_FALSE(bus::subject_matches_guid("/C=XX/O=Foos/CN=open", prefix));
+  EXPECT_EQ(open->identity_of(open->get()->guid()), "");
 }
 
 }  // namespace

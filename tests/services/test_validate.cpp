@@ -136,11 +136,20 @@ TEST(Validate, CommandsControlsFramesAndEstimates) {
            [](msg::SimControl& m) { m.kind(0), m.period_ticks(0); },
            [](msg::SimControl& m) { m.x_m(std::nan("")); },
            [](msg::SimControl& m) { m.agent_id(""); },
-           [](msg::SimControl& m) { m.rod_angle_rad()[4] = INFINITY; }}) {
+           [](msg::SimControl& m) { m.rod_angle_rad()[4] = INFINITY; },
+           // an id naming a side speaks for that side only
+           [](msg::SimControl& m) { m.agent_id("foos-agent.away"), m.side(0); },
+           [](msg::SimControl& m) { m.agent_id("foos-control.home"), m.side(255); }}) {
     msg::SimControl m = sc;
     forge(m);
     EXPECT_FALSE(validate(m).accepted());
   }
+  sc.agent_id("foos-agent.away");
+  sc.side(1);
+  EXPECT_TRUE(validate(sc).accepted());
+  EXPECT_EQ(service::side_named_by("foos-opponent.home"), 0);
+  EXPECT_EQ(service::side_named_by(".away"), std::nullopt);
+  EXPECT_EQ(service::side_named_by("foos-referee"), std::nullopt);
 
   // A camera frame whose bytes do not fill its size, or with 2 channels.
   msg::CameraFrame f;

@@ -143,12 +143,41 @@ std::string socket_buffer_warning() {
 
 // The readers the domain's discovery announced, with the table each reads: the parameter of
 // its guard filter (guarded_topic), "" for a reader of every table.
+// And, under DDS Security, the identity each participant authenticated as (identity.h).
 struct Participant::Discovery : dds::DomainParticipantListener {
   mutable std::mutex mutex;
   struct Seen {
     std::string topic, table;
   };
   std::map<eprosima::fastrtps::rtps::GUID_t, Seen> readers;
+  std::map<GuidPrefix, std::string> identities;  // certificate CN, by participant
+
+  static GuidPrefix prefix_of(const eprosima::fastrtps::rtps::GUID_t& guid) {
+    GuidPrefix p;
+    std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), p.begin());
+    return p;
+  }
+
+  // Fast DDS calls this for a secured participant when its discovery data arrives, before the
+  // handshake, so before any endpoint of it can match ours; a changed announcement comes here
+  // again, and is taken only if its subject still hashes to the GUID.
+  void on_participant_discovery(
+      dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    const GuidPrefix prefix = prefix_of(info.info.m_guid);
+    std::lock_guard lock(mutex);
+    if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT) {
+      identities.erase(prefix);
+      return;
+    }
+    std::string subject;
+    for (const auto& property : info.info.identity_token_.properties())
+      if (property.name() == "dds.cert.sn") subject = property.value();
+    if (subject_matches_guid(subject, prefix))
+      identities[prefix] = common_name(subject);
+    else
+      identities.erase(prefix);
+  }
 
   void on_subscriber_discovery(dds::DomainParticipant*,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
@@ -169,7 +198,7 @@ struct Participant::Discovery : dds::DomainParticipantListener {
 
 // DDS Security from FOOS_SECURITY_DIR (deploy/security/make-certs.sh): the participant's
 // identity is its name. Unset: unsecured, said once per process on stderr.
-static void secure(dds::DomainParticipantQos& qos, const std::string& name) {
+static bool secure(dds::DomainParticipantQos& qos, const std::string& name) {
   const char* dir = std::getenv("FOOS_SECURITY_DIR");
   if (dir == nullptr || *dir == '\0') {
     static std::once_flag said;
@@ -179,7 +208,7 @@ static void secure(dds::DomainParticipantQos& qos, const std::string& name) {
                    "topic (set FOOS_SECURITY_DIR to run secured: docs/threat-model.md)"
                 << std::endl;
     });
-    return;
+    return false;
   }
   const std::filesystem::path root = std::filesystem::absolute(dir);
   const std::filesystem::path mine = root / name;
@@ -203,6 +232,7 @@ static void secure(dds::DomainParticipantQos& qos, const std::string& name) {
   set("dds.sec.access.builtin.Access-Permissions.governance", root / "governance.p7s");
   set("dds.sec.access.builtin.Access-Permissions.permissions", mine / "permissions.p7s");
   props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  return true;
 }
 
 Participant::Participant(const std::string& name, const std::string& profile_file) {
@@ -211,7 +241,7 @@ Participant::Participant(const std::string& name, const std::string& profile_fil
   if (const char* d = std::getenv("FOOS_DOMAIN")) domain = std::atoi(d);
   dds::DomainParticipantQos qos = base_qos(profile_file);
   qos.name(name);
-  secure(qos, name);
+  secured_ = secure(qos, name);
   // A participant killed without a goodbye stays matched until its lease runs out, and a
   // reliable keep-all writer (table_state) keeps every sample it has not acknowledged: with
   // Fast DDS's 20 s lease the dead reader filled the table state's history at lockstep speed and
@@ -240,6 +270,17 @@ Participant::Participant(const std::string& name, const std::string& profile_fil
   if (participant_->register_content_filter_factory(kGuardFilterClass, &guards_) !=
       ReturnCode_t::RETCODE_OK)
     throw std::runtime_error(name + ": cannot register the readers' guard filter");
+  if (secured_) {
+    // Its own samples (a process reading what it writes) come from the identity it loaded.
+    std::lock_guard lock(discovery_->mutex);
+    discovery_->identities[Discovery::prefix_of(participant_->guid())] = name;
+  }
+}
+
+std::string Participant::identity_of(const eprosima::fastrtps::rtps::GUID_t& writer) const {
+  std::lock_guard lock(discovery_->mutex);
+  const auto it = discovery_->identities.find(Discovery::prefix_of(writer));
+  return it == discovery_->identities.end() ? "" : it->second;
 }
 
 int Participant::readers_of(const std::string& topic, const std::string& table_id) const {

@@ -83,19 +83,29 @@ bool GuardFilter::evaluate(const SerializedPayload& payload, const FilterSampleI
     case Verdict::Fate::Drop:
       break;
   }
+  count_drop(v.kind, v.detail);
+  return false;
+}
+
+void GuardFilter::refuse(const char* kind, const std::string& detail) const {
+  static_cast<Entry*>(entry_)->accepted.fetch_sub(1, std::memory_order_relaxed);
+  count_drop(kind, detail);
+}
+
+void GuardFilter::count_drop(const char* kind, const std::string& detail) const {
+  Entry& e = *static_cast<Entry*>(entry_);
   Ledger& l = ledger();
   std::lock_guard lock(l.mutex);
-  const uint64_t n = ++e.dropped[v.kind];
+  const uint64_t n = ++e.dropped[kind];
   ++l.dropped;
-  l.last = topic_ + ": " + v.kind + (v.detail.empty() ? "" : ": " + v.detail);
+  l.last = topic_ + ": " + kind + (detail.empty() ? "" : ": " + detail);
   const auto now = std::chrono::steady_clock::now();
-  auto& last = l.logged[{topic_, v.kind}];
+  auto& last = l.logged[{topic_, kind}];
   if (n == 1 || now - last >= std::chrono::seconds(1)) {
     last = now;
-    std::cerr << program_invocation_short_name << ": dropped a sample on " << l.last << " ("
-              << n << " of this kind so far)" << std::endl;
+    std::cerr << program_invocation_short_name << ": dropped a sample on " << l.last << " (" << n
+              << " of this kind so far)" << std::endl;
   }
-  return false;
 }
 
 std::string GuardFactory::add(GuardFilter* filter) {

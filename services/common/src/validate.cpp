@@ -143,6 +143,16 @@ Verdict validate(const msg::MatchState& m) {
   return c.verdict;
 }
 
+std::optional<int> side_named_by(const std::string& agent_id) {
+  auto ends_with = [&](const std::string& tail) {
+    return agent_id.size() > tail.size() &&
+           agent_id.compare(agent_id.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  if (ends_with(".home")) return 0;
+  if (ends_with(".away")) return 1;
+  return std::nullopt;
+}
+
 Verdict validate(const msg::SimControl& m) {
   Checker c;
   c.known("kind", m.kind(), static_cast<unsigned>(lockstep::Kind::Resume));
@@ -154,6 +164,12 @@ Verdict validate(const msg::SimControl& m) {
                "a registration with period_ticks 0");
   c.consistent(!m.agent_id().empty() && m.agent_id().size() <= kMaxIdLength,
                "agent_id of " + std::to_string(m.agent_id().size()) + " characters");
+  // An id that names a side (foos-agent.home) speaks for that side only: under DDS Security
+  // the id is the writer's certificate CN, so the away side's identity cannot enlist itself
+  // as a home player that home's control would wait for.
+  const std::optional<int> named = side_named_by(m.agent_id());
+  c.consistent(!named || m.side() == *named,
+               m.agent_id().substr(0, kMaxIdLength) + " with side " + std::to_string(m.side()));
   c.within("x_m", m.x_m(), kMaxPosition_m);
   c.within("y_m", m.y_m(), kMaxPosition_m);
   c.within("vx_mps", m.vx_mps(), kMaxSpeed_mps);

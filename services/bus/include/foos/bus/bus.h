@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "foos/bus/guard.h"
+#include "foos/bus/identity.h"
 #include "foos/bus/qos.h"
 
 namespace foos::bus {
@@ -174,13 +175,20 @@ class Reader {
  private:
   struct Listener : dds::DataReaderListener {
     std::function<void(T&&)> on_sample;
+    std::function<const std::string&(const T&)> claimed;  // Check::claimed
+    const Participant* participant = nullptr;
+    const GuardFilter* guard = nullptr;
     std::atomic<int>* matched;
     void on_data_available(dds::DataReader* reader) override {
       T sample;
       dds::SampleInfo info;
       while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK)
-        if (info.valid_data) on_sample(std::move(sample));
+        if (info.valid_data && authentic(sample, info)) on_sample(std::move(sample));
     }
+    // Under DDS Security, a sample that names its agent or process is taken only from a writer
+    // that authenticated as it (the writer's GUID is not in the content filter's sample info
+    // in Fast DDS 2.9, so this check is here, after the guard).
+    bool authentic(const T& sample, const dds::SampleInfo& info) const;
     void on_subscription_matched(dds::DataReader*,
                                  const dds::SubscriptionMatchedStatus& s) override {
       matched->store(s.current_count);
@@ -231,6 +239,12 @@ class Participant {
   // table's readers are not counted.
   int readers_of(const std::string& topic, const std::string& table_id) const;
   void remove_guarded_topic(dds::ContentFilteredTopic* guarded);
+  // Whether this participant runs with DDS Security (FOOS_SECURITY_DIR).
+  bool secured() const { return secured_; }
+  // The identity (certificate CN: identity.h) the participant of `writer` authenticated as,
+  // this participant's own included; "" unsecured, unknown, or announced with a subject its
+  // GUID does not carry.
+  std::string identity_of(const eprosima::fastrtps::rtps::GUID_t& writer) const;
 
  private:
   GuardFactory guards_;  // before participant_: it outlives the filtered topics
@@ -242,6 +256,7 @@ class Participant {
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
+  bool secured_ = false;
 };
 
 template <class T, class P>
@@ -281,9 +296,24 @@ Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<voi
   topic_ = p.topic<P>(topic);
   guarded_ = p.guarded_topic(topic_, &guard_, table_id);
   listener_.on_sample = std::move(on_sample);
+  listener_.claimed = check.claimed;
+  listener_.participant = &p;
+  listener_.guard = &guard_;
   listener_.matched = &matched_;
   reader_ = p.subscriber()->create_datareader(guarded_, reader_qos(topic, keep_all), &listener_);
   if (!reader_) throw std::runtime_error("cannot create a reader on " + topic);
+}
+
+template <class T, class P>
+bool Reader<T, P>::Listener::authentic(const T& sample, const dds::SampleInfo& info) const {
+  if (!claimed || !participant->secured()) return true;
+  const std::string& claim = claimed(sample);
+  const std::string writer = participant->identity_of(info.sample_identity.writer_guid());
+  if (writer == claim) return true;
+  guard->refuse(kImpostor, "'" + claim.substr(0, 64) + "' written by " +
+                               (writer.empty() ? std::string("an unknown identity")
+                                               : "the identity '" + writer + "'"));
+  return false;
 }
 
 template <class T, class P>

@@ -55,16 +55,22 @@ struct Verdict {
 };
 
 // A reader's check: the table it reads (announced with the reader in discovery, so that a
-// writer can count its own table's readers: Participant::readers_of; empty: any table) and the
-// validation of a sample (none: every well-formed sample).
+// writer can count its own table's readers: Participant::readers_of; empty: any table), the
+// validation of a sample (none: every well-formed sample), and who a sample says it comes from
+// (an agent's id, a process's name; none: it says nothing). Under DDS Security a sample whose
+// writer did not authenticate as the identity it claims is refused (kImpostor: bus.h, Reader).
 template <class T>
 struct Check {
   std::string table_id;
   std::function<Verdict(const T&)> validate;
+  std::function<const std::string&(const T&)> claimed;
 };
 
 // The reason kind of a sample whose bytes do not deserialize as the topic's type.
 inline constexpr const char* kMalformed = "malformed";
+// ... of a sample, under DDS Security, whose writer authenticated as another identity than the
+// agent or process it names (or as none the bus could check: identity.h).
+inline constexpr const char* kImpostor = "impostor";
 
 // What the guards of this process's readers did, per topic (the readers of one topic summed).
 struct GuardCounts {
@@ -85,11 +91,15 @@ class GuardFilter : public dds::IContentFilter {
   bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& info,
                 const GUID_t& reader_guid) const override;
   const std::string& topic() const { return topic_; }
+  // A sample this filter accepted, refused after all by what only the reader knows (its
+  // writer): counted and logged as the filter's own drops are.
+  void refuse(const char* kind, const std::string& detail) const;
 
  protected:
   virtual Verdict judge(const SerializedPayload& payload) const = 0;
 
  private:
+  void count_drop(const char* kind, const std::string& detail) const;
   std::string topic_;
   void* entry_ = nullptr;  // the topic's counts in the process's ledger (guard.cpp)
 };

@@ -8,7 +8,10 @@
 
 #include <foos.h>
 
+#include <functional>
+#include <optional>
 #include <string>
+#include <type_traits>
 
 #include "foos/bus/guard.h"
 
@@ -30,6 +33,10 @@ inline constexpr const char* kUnknownEnum = "unknown value";
 inline constexpr const char* kInconsistent = "inconsistent";
 inline constexpr const char* kBadCommand = "command not obeyable";
 
+// The side an agent id names by its suffix: ".home" 0, ".away" 1, else none (its
+// registrations must then carry that side: validate(SimControl)).
+std::optional<int> side_named_by(const std::string& agent_id);
+
 bus::Verdict validate(const msg::TableState& m);
 bus::Verdict validate(const msg::RodFeedback& m);
 bus::Verdict validate(const msg::BallEstimate& m);
@@ -40,13 +47,30 @@ bus::Verdict validate(const msg::MatchState& m);
 bus::Verdict validate(const msg::SimControl& m);
 bus::Verdict validate(const msg::Diagnostics& m);
 
-// A reader's check: samples of `table_id` (any table when empty) that validate.
+// Who a message says it comes from, where it says so: an agent's id (its registrations, acks
+// and rod commands), a process's name (its diagnostics). Both are participant names, which
+// under DDS Security are the writers' certificate CNs, and the bus refuses a sample whose
+// writer authenticated as another (bus::kImpostor; docs/threat-model.md).
+template <class T>
+std::function<const std::string&(const T&)> claimed_sender() {
+  if constexpr (std::is_same_v<T, msg::SimControl> || std::is_same_v<T, msg::RodCommands>)
+    return [](const T& m) -> const std::string& { return m.agent_id(); };
+  else if constexpr (std::is_same_v<T, msg::Diagnostics>)
+    return [](const T& m) -> const std::string& { return m.process(); };
+  else
+    return {};
+}
+
+// A reader's check: samples of `table_id` (any table when empty) that validate, from the
+// sender they name (claimed_sender).
 template <class T>
 bus::Check<T> checked(const std::string& table_id) {
-  return {table_id, [table_id](const T& m) {
+  return {table_id,
+          [table_id](const T& m) {
             if (!table_id.empty() && m.table_id() != table_id) return bus::Verdict::foreign();
             return validate(m);
-          }};
+          },
+          claimed_sender<T>()};
 }
 
 }  // namespace foos::service
