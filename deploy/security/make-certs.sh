@@ -4,7 +4,8 @@
 #   OUT/ca.pem, ca.key          one CA for identities and permissions (ECDSA P-256)
 #   OUT/governance.p7s          the domain's rules, signed by the CA
 #   OUT/<identity>/cert.pem, key.pem, permissions.p7s
-#                               per service: its certificate (subject CN=<identity>) and what it
+#                               per service: its certificate (subject CN=<identity>,
+#                               OU=<role>) and what it
 #                               may publish and subscribe, signed by the CA
 # A process finds its files by its participant name (foos-sim, foos-control.home, ...) under
 # FOOS_SECURITY_DIR (services/bus: bus.cpp). Who may write what: docs/threat-model.md.
@@ -29,45 +30,54 @@ all="foos/table_state foos/rod_feedback foos/ball foos/camera_frame foos/home/ro
 all+=" foos/away/rod_command foos/home/motor_command foos/away/motor_command foos/match"
 all+=" foos/sim_control foos/lockstep_ack/referee foos/lockstep_ack/sensor foos/lockstep_ack/player"
 all+=" foos/diagnostics"
-# identity | topics it publishes | topics it subscribes (space-separated; "*" = every topic:
-# a permission's topic pattern does not match across a "/")
+# identity | role | topics it publishes | topics it subscribes (space-separated; "*" = every
+# topic: a permission's topic pattern does not match across a "/"). The role goes in the
+# certificate (OU=<role>), signed by the CA: a secured foos-sim takes a registration, an ack or
+# a pause only in the role its writer's certificate names (the lockstep roles control, player,
+# referee, observer, sensor; docs/threat-model.md), as the agent id only from the CN's owner.
 identities=(
-  "foos-sim|foos/table_state foos/rod_feedback foos/camera_frame foos/diagnostics|foos/home/motor_command foos/away/motor_command foos/sim_control foos/lockstep_ack/referee foos/lockstep_ack/sensor foos/lockstep_ack/player"
-  "foos-control.home|foos/home/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/home/rod_command foos/sim_control"
-  "foos-control.away|foos/away/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/away/rod_command foos/sim_control"
-  "foos-opponent.home|foos/home/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
-  "foos-opponent.away|foos/away/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
-  "foos-agent.home|foos/home/rod_command foos/sim_control foos/lockstep_ack/player foos/diagnostics|foos/table_state foos/ball"
-  "foos-agent.away|foos/away/rod_command foos/sim_control foos/lockstep_ack/player foos/diagnostics|foos/table_state foos/ball"
-  "foos-starkick|foos/home/rod_command foos/sim_control foos/lockstep_ack/player foos/diagnostics|foos/table_state foos/ball"
-  "foos-referee|foos/match foos/sim_control foos/lockstep_ack/referee foos/diagnostics|foos/table_state foos/match"
-  "foos-vision|foos/ball foos/sim_control foos/lockstep_ack/sensor foos/diagnostics|foos/camera_frame"
-  "foos-recorder|foos/diagnostics|*"
-  "foos-replay|*|foos/diagnostics"
-  "foos-observer|foos/diagnostics|*"
+  "foos-sim|table|foos/table_state foos/rod_feedback foos/camera_frame foos/diagnostics|foos/home/motor_command foos/away/motor_command foos/sim_control foos/lockstep_ack/referee foos/lockstep_ack/sensor foos/lockstep_ack/player"
+  "foos-control.home|control|foos/home/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/home/rod_command foos/sim_control"
+  "foos-control.away|control|foos/away/motor_command foos/sim_control foos/diagnostics|foos/rod_feedback foos/away/rod_command foos/sim_control"
+  "foos-opponent.home|player|foos/home/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
+  "foos-opponent.away|player|foos/away/rod_command foos/sim_control foos/diagnostics|foos/table_state foos/ball"
+  "foos-agent.home|player|foos/home/rod_command foos/sim_control foos/lockstep_ack/player foos/diagnostics|foos/table_state foos/ball"
+  "foos-agent.away|player|foos/away/rod_command foos/sim_control foos/lockstep_ack/player foos/diagnostics|foos/table_state foos/ball"
+  "foos-starkick|player|foos/home/rod_command foos/sim_control foos/lockstep_ack/player foos/diagnostics|foos/table_state foos/ball"
+  "foos-referee|referee|foos/match foos/sim_control foos/lockstep_ack/referee foos/diagnostics|foos/table_state foos/match"
+  "foos-vision|sensor|foos/ball foos/sim_control foos/lockstep_ack/sensor foos/diagnostics|foos/camera_frame"
+  "foos-recorder|recorder|foos/diagnostics|*"
+  "foos-replay|replay|*|foos/diagnostics"
+  "foos-observer|observer|foos/diagnostics|*"
   # tests/bench/bench_bus's own processes, so that it measures the secured bus too
-  "bench-ping|foos/bench/ping|foos/bench/pong"
-  "bench-pong|foos/bench/pong|foos/bench/ping"
-  "bench-player.home|foos/home/rod_command foos/sim_control|foos/table_state"
-  "bench-player.away|foos/away/rod_command foos/sim_control|foos/table_state"
+  "bench-ping|bench|foos/bench/ping|foos/bench/pong"
+  "bench-pong|bench|foos/bench/pong|foos/bench/ping"
+  "bench-player.home|player|foos/home/rod_command foos/sim_control|foos/table_state"
+  "bench-player.away|player|foos/away/rod_command foos/sim_control|foos/table_state"
 )
 
 grants=""
 for entry in "${identities[@]}"; do
-  IFS='|' read -r name pubs subs <<<"$entry"
+  IFS='|' read -r name role pubs subs <<<"$entry"
   [[ $pubs == "*" ]] && pubs=$all
   [[ $subs == "*" ]] && subs=$all
   mkdir -p "$name"
+  subject="$subject_base/OU=$role/CN=$name"
+  # A certificate of another subject (an older layout without the role) is made anew.
+  if [[ -f "$name/cert.pem" ]] &&
+    [[ $(openssl x509 -in "$name/cert.pem" -noout -subject -nameopt compat) != "subject=$subject" ]]; then
+    rm -f "$name/cert.pem"
+  fi
   if [[ ! -f "$name/cert.pem" ]]; then
     openssl ecparam -name prime256v1 -genkey -noout -out "$name/key.pem" 2>/dev/null
-    openssl req -new -key "$name/key.pem" -out "$name/req.csr" -subj "$subject_base/CN=$name" 2>/dev/null
+    openssl req -new -key "$name/key.pem" -out "$name/req.csr" -subj "$subject" 2>/dev/null
     openssl x509 -req -in "$name/req.csr" -CA ca.pem -CAkey ca.key -CAcreateserial \
       -out "$name/cert.pem" -days $days 2>/dev/null
     rm -f "$name/req.csr"
   fi
   # shellcheck disable=SC2086
   grant="    <grant name=\"$name\">
-      <subject_name>CN=$name,O=Foos,C=XX</subject_name>
+      <subject_name>CN=$name,OU=$role,O=Foos,C=XX</subject_name>
       <validity><not_before>2020-01-01T00:00:00</not_before><not_after>2099-12-31T23:59:59</not_after></validity>
       <allow_rule>
         <domains><id_range><min>0</min><max>$domain_max</max></id_range></domains>

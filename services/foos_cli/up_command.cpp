@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,6 +26,8 @@ struct UpOptions {
   double grace_s = 3.0;
   bool quiet = false;
   bool dry_run = false;
+  // --secure: run with DDS Security, identities from this folder (made when it has none).
+  std::optional<std::string> security_dir;
 };
 
 // As a shell would need it, so that a --dry-run line can be pasted.
@@ -79,6 +83,34 @@ launcher::Vars make_vars(const UpOptions& options) {
   return vars;
 }
 
+// --secure's folder: as given, or OUT/security (OUT: --set, the environment, else "out").
+std::string security_dir_of(const UpOptions& options) {
+  if (options.security_dir && !options.security_dir->empty()) return *options.security_dir;
+  std::string out = "out";
+  if (const char* e = std::getenv("OUT"); e && *e) out = e;
+  for (const std::string& s : options.sets)
+    if (s.rfind("OUT=", 0) == 0) out = s.substr(4);
+  return out + "/security";
+}
+
+// Every process of the cluster runs with DDS Security from `dir` (FOOS_SECURITY_DIR), whose
+// identities deploy/security/make-certs.sh makes first, or brings up to date (it keeps what
+// is current), when the folder has no CA or the CA is make-certs.sh's own (its key is there).
+// A folder with a CA certificate but not its key is someone's own PKI: left as it is.
+void secure(launcher::Cluster& cluster, const std::string& dir, bool make) {
+  const std::filesystem::path abs = std::filesystem::absolute(dir);
+  const bool own_pki =
+      std::filesystem::exists(abs / "ca.pem") && !std::filesystem::exists(abs / "ca.key");
+  if (make && !own_pki) {
+    const std::string root = launcher::default_vars(launcher::current_executable()).at("FOOS_ROOT");
+    const std::string cmd = shell_quote(root + "/deploy/security/make-certs.sh") + " " +
+                            shell_quote(abs.string()) + " > /dev/null";
+    std::fflush(nullptr);
+    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("--secure: " + cmd + " failed");
+  }
+  cluster.env.emplace_back("FOOS_SECURITY_DIR", abs.string());
+}
+
 bool colour_for(int fd) {
   return ::isatty(fd) && !std::getenv("NO_COLOR");
 }
@@ -91,6 +123,12 @@ int run(const UpOptions& options) {
   } catch (const std::exception& e) {  // ConfigError, a bad --set or --only
     std::fprintf(stderr, "foos up: %s\n", e.what());
     return kExitBadInput;
+  }
+  try {
+    if (options.security_dir) secure(cluster, security_dir_of(options), !options.dry_run);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "foos up: %s\n", e.what());
+    return kExitFailed;
   }
   if (options.dry_run) {
     print_cluster(cluster);
@@ -140,6 +178,15 @@ Command add_up_command(CLI::App& foos) {
       ->capture_default_str();
   app->add_flag("--quiet,-q", options->quiet,
                 "Only the processes' output and errors: no start, exit or summary lines");
+  app->add_option_function<std::string>(
+         "--secure", [options](const std::string& dir) { options->security_dir = dir; },
+         "Run every process with DDS Security (docs/threat-model.md), its identities from DIR "
+         "(--secure=DIR; default OUT/security), which deploy/security/make-certs.sh fills first "
+         "if it has "
+         "no CA; without it the bus is open and every process says UNSECURED")
+      ->type_name("[DIR]")
+      ->expected(0, 1)
+      ->default_str("");
   app->add_flag("--dry-run", options->dry_run,
                 "Print the processes with every ${NAME} resolved, and start nothing");
   return {app, [options] { return run(*options); }};

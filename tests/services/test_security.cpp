@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <mutex>
 
 #include "child_process.h"
@@ -115,15 +116,17 @@ TEST_F(Security, AnIdentityWritesOnlyWhatItsPermissionsGrant) {
   ::unsetenv("FOOS_SECURITY_DIR");
 }
 
-// An agent id is bound to the certificate of its writer: the away opponent's identity may
-// register itself on foos/sim_control (its permissions grant the topic) but not as the home
-// agent, nor send home's rod commands under its own name to a reader that gets them.
+// An agent id and its role are bound to the certificate of its writer: the away opponent's
+// identity may register itself on foos/sim_control (its permissions grant the topic) as a
+// player, but not as the home agent or the referee, nor in a role its certificate does not
+// name.
 TEST_F(Security, AnAgentIdIsTakenOnlyFromTheIdentityOfThatName) {
   auto sim = participant("foos-sim");
   auto away = participant("foos-opponent.away");
   auto home = participant("foos-opponent.home");
   EXPECT_TRUE(sim->secured());
-  EXPECT_EQ(sim->identity_of(sim->get()->guid()), "foos-sim");
+  EXPECT_EQ(sim->identity_of(sim->get()->guid()).name, "foos-sim");
+  EXPECT_EQ(sim->identity_of(sim->get()->guid()).role, "table");
   std::mutex mutex;
   std::vector<std::string> registered;
   bus::Reader<msg::SimControl, msg::SimControlPubSubType> reader(
@@ -137,16 +140,24 @@ TEST_F(Security, AnAgentIdIsTakenOnlyFromTheIdentityOfThatName) {
   bus::Writer<msg::SimControl, msg::SimControlPubSubType> honest(*home, bus::kSimControlTopic);
   ASSERT_TRUE(forger.wait_for_readers(1, 20000ms));
   ASSERT_TRUE(honest.wait_for_readers(1, 20000ms));
-  EXPECT_EQ(sim->identity_of(away->get()->guid()), "foos-opponent.away");
-  EXPECT_EQ(sim->identity_of(home->get()->guid()), "foos-opponent.home");
+  EXPECT_EQ(sim->identity_of(away->get()->guid()).name, "foos-opponent.away");
+  EXPECT_EQ(sim->identity_of(away->get()->guid()).role, "player");
+  EXPECT_EQ(sim->identity_of(home->get()->guid()).name, "foos-opponent.home");
   const uint64_t impostors_before = [] {
     for (const bus::GuardCounts& c : bus::guard_counts())
       if (c.topic == bus::kSimControlTopic && c.dropped.count(bus::kImpostor))
         return c.dropped.at(bus::kImpostor);
     return uint64_t{0};
   }();
+  // As another agent; as the referee; as itself but in the referee's role (who may pause the
+  // table) or a control's (whom the simulator waits for); then as what it is.
   forger.write(service::registration("t", "foos-opponent.home", lockstep::Role::Player, 0, 1));
   forger.write(service::registration("t", "foos-referee", lockstep::Role::Referee, 255, 1));
+  msg::SimControl pause =
+      service::registration("t", "foos-opponent.away", lockstep::Role::Referee, 1, 1);
+  pause.kind(static_cast<uint8_t>(lockstep::Kind::Pause));
+  forger.write(pause);
+  forger.write(service::registration("t", "foos-opponent.away", lockstep::Role::Control, 1, 1));
   forger.write(service::registration("t", "foos-opponent.away", lockstep::Role::Player, 1, 1));
   honest.write(service::registration("t", "foos-opponent.home", lockstep::Role::Player, 0, 1));
   const auto deadline = std::chrono::steady_clock::now() + 20s;
@@ -165,32 +176,49 @@ TEST_F(Security, AnAgentIdIsTakenOnlyFromTheIdentityOfThatName) {
   for (const bus::GuardCounts& c : bus::guard_counts())
     if (c.topic == bus::kSimControlTopic && c.dropped.count(bus::kImpostor))
       impostors = c.dropped.at(bus::kImpostor);
-  EXPECT_EQ(impostors - impostors_before, 2u);
+  EXPECT_EQ(impostors - impostors_before, 4u);
 }
 
 // The subject hash PKI-DH puts in a secured participant's GUID: ours agrees with Fast DDS's for
 // every identity make-certs.sh makes, and a subject of another name or form does not match.
 TEST_F(Security, ASubjectMatchesOnlyTheGuidMadeFromIt) {
-  for (const std::string name : {"foos-sim", "foos-control.home", "foos-referee"}) {
+  for (const auto& [name, role] : std::vector<std::pair<std::string, std::string>>{
+           {"foos-sim", "table"}, {"foos-control.home", "control"}, {"foos-referee", "referee"}}) {
     auto p = participant(name);
     bus::GuidPrefix prefix;
     const auto& g = p->get()->guid().guidPrefix.value;
     std::copy(std::begin(g), std::end(g), prefix.begin());
-    EXPECT_TRUE(bus::subject_matches_guid("/C=XX/O=Foos/CN=" + name, prefix)) << name;
-    EXPECT_FALSE(bus::subject_matches_guid("/C=XX/O=Foos/CN=" + name + "x", prefix)) << name;
-    EXPECT_FALSE(bus::subject_matches_guid("/CN=" + name, prefix)) << name;
-    EXPECT_FALSE(bus::subject_matches_guid("CN=" + name, prefix)) << name;
+    const std::string subject = "/C=XX/O=Foos/OU=" + role + "/CN=" + name;
+    EXPECT_EQ(bus::certificate_subject(dir_ + "/" + name + "/cert.pem"), subject);
+    EXPECT_TRUE(bus::subject_matches_guid(subject, prefix)) << name;
+    EXPECT_FALSE(bus::subject_matches_guid(subject + "x", prefix)) << name;
+    EXPECT_FALSE(bus::subject_matches_guid("/C=XX/O=Foos/OU=player/CN=" + name, prefix)) << name;
+    EXPECT_FALSE(bus::subject_matches_guid("/C=XX/O=Foos/CN=" + name, prefix)) << name;
+    EXPECT_FALSE(bus::subject_matches_guid("C=XX/O=Foos/OU=" + role + "/CN=" + name, prefix));
     EXPECT_FALSE(bus::subject_matches_guid("", prefix)) << name;
-    EXPECT_EQ(bus::common_name("/C=XX/O=Foos/CN=" + name), name);
+    EXPECT_EQ(bus::identity_of_subject(subject).name, name);
+    EXPECT_EQ(bus::identity_of_subject(subject).role, role);
   }
-  EXPECT_EQ(bus::common_name("/C=XX/O=Foos"), "");
+  EXPECT_FALSE(bus::identity_of_subject("/C=XX/O=Foos").known());
+  // A certificate of another name is refused at start, naming both.
+  const std::string copy = dir_ + "/foos-sim-copy";
+  std::filesystem::remove_all(copy);
+  std::filesystem::copy(dir_ + "/foos-sim", copy);
+  try {
+    participant("foos-sim-copy");
+    ADD_FAILURE() << "a participant started with another's certificate";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("the certificate of 'foos-sim', not of 'foos-sim-copy'"),
+              std::string::npos)
+        << e.what();
+  }
   // An unsecured participant's GUID carries no subject.
   auto open = participant("", "open");
   bus::GuidPrefix prefix;
   const auto& g = open->get()->guid().guidPrefix.value;
   std::copy(std::begin(g), std::end(g), prefix.begin());
   EXPECT_FALSE(bus::subject_matches_guid("/C=XX/O=Foos/CN=open", prefix));
-  EXPECT_EQ(open->identity_of(open->get()->guid()), "");
+  EXPECT_FALSE(open->identity_of(open->get()->guid()).known());
 }
 
 }  // namespace

@@ -150,7 +150,7 @@ struct Participant::Discovery : dds::DomainParticipantListener {
     std::string topic, table;
   };
   std::map<eprosima::fastrtps::rtps::GUID_t, Seen> readers;
-  std::map<GuidPrefix, std::string> identities;  // certificate CN, by participant
+  std::map<GuidPrefix, Identity> identities;  // by participant
 
   static GuidPrefix prefix_of(const eprosima::fastrtps::rtps::GUID_t& guid) {
     GuidPrefix p;
@@ -174,7 +174,7 @@ struct Participant::Discovery : dds::DomainParticipantListener {
     for (const auto& property : info.info.identity_token_.properties())
       if (property.name() == "dds.cert.sn") subject = property.value();
     if (subject_matches_guid(subject, prefix))
-      identities[prefix] = common_name(subject);
+      identities[prefix] = identity_of_subject(subject);
     else
       identities.erase(prefix);
   }
@@ -198,7 +198,8 @@ struct Participant::Discovery : dds::DomainParticipantListener {
 
 // DDS Security from FOOS_SECURITY_DIR (deploy/security/make-certs.sh): the participant's
 // identity is its name. Unset: unsecured, said once per process on stderr.
-static bool secure(dds::DomainParticipantQos& qos, const std::string& name) {
+// Returns the identity, unknown when unsecured.
+static Identity secure(dds::DomainParticipantQos& qos, const std::string& name) {
   const char* dir = std::getenv("FOOS_SECURITY_DIR");
   if (dir == nullptr || *dir == '\0') {
     static std::once_flag said;
@@ -208,7 +209,7 @@ static bool secure(dds::DomainParticipantQos& qos, const std::string& name) {
                    "topic (set FOOS_SECURITY_DIR to run secured: docs/threat-model.md)"
                 << std::endl;
     });
-    return false;
+    return {};
   }
   const std::filesystem::path root = std::filesystem::absolute(dir);
   const std::filesystem::path mine = root / name;
@@ -232,7 +233,13 @@ static bool secure(dds::DomainParticipantQos& qos, const std::string& name) {
   set("dds.sec.access.builtin.Access-Permissions.governance", root / "governance.p7s");
   set("dds.sec.access.builtin.Access-Permissions.permissions", mine / "permissions.p7s");
   props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
-  return true;
+  // The certificate must be of this participant's name: its CN is the agent id it speaks for.
+  Identity me = identity_of_subject(certificate_subject((mine / "cert.pem").string()));
+  if (me.name != name)
+    throw std::runtime_error("FOOS_SECURITY_DIR=" + root.string() + ": " +
+                             (mine / "cert.pem").string() + " is the certificate of '" + me.name +
+                             "', not of '" + name + "'");
+  return me;
 }
 
 Participant::Participant(const std::string& name, const std::string& profile_file) {
@@ -241,7 +248,8 @@ Participant::Participant(const std::string& name, const std::string& profile_fil
   if (const char* d = std::getenv("FOOS_DOMAIN")) domain = std::atoi(d);
   dds::DomainParticipantQos qos = base_qos(profile_file);
   qos.name(name);
-  secured_ = secure(qos, name);
+  const Identity me = secure(qos, name);
+  secured_ = me.known();
   // A participant killed without a goodbye stays matched until its lease runs out, and a
   // reliable keep-all writer (table_state) keeps every sample it has not acknowledged: with
   // Fast DDS's 20 s lease the dead reader filled the table state's history at lockstep speed and
@@ -273,14 +281,14 @@ Participant::Participant(const std::string& name, const std::string& profile_fil
   if (secured_) {
     // Its own samples (a process reading what it writes) come from the identity it loaded.
     std::lock_guard lock(discovery_->mutex);
-    discovery_->identities[Discovery::prefix_of(participant_->guid())] = name;
+    discovery_->identities[Discovery::prefix_of(participant_->guid())] = me;
   }
 }
 
-std::string Participant::identity_of(const eprosima::fastrtps::rtps::GUID_t& writer) const {
+Identity Participant::identity_of(const eprosima::fastrtps::rtps::GUID_t& writer) const {
   std::lock_guard lock(discovery_->mutex);
   const auto it = discovery_->identities.find(Discovery::prefix_of(writer));
-  return it == discovery_->identities.end() ? "" : it->second;
+  return it == discovery_->identities.end() ? Identity{} : it->second;
 }
 
 int Participant::readers_of(const std::string& topic, const std::string& table_id) const {

@@ -2,10 +2,13 @@
 
 #include <openssl/evp.h>
 #include <openssl/objects.h>
+#include <openssl/pem.h>
 #include <openssl/sha.h>
 #include <openssl/x509.h>
 
+#include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 namespace foos::bus {
@@ -56,10 +59,26 @@ bool subject_matches_guid(const std::string& subject, const GuidPrefix& prefix) 
   return true;
 }
 
-std::string common_name(const std::string& subject) {
-  for (const auto& [key, value] : components(subject))
-    if (key == "CN") return value;
-  return "";
+Identity identity_of_subject(const std::string& subject) {
+  Identity id;
+  for (const auto& [key, value] : components(subject)) {
+    if (key == "CN") id.name = value;
+    if (key == "OU") id.role = value;
+  }
+  return id;
+}
+
+std::string certificate_subject(const std::string& pem_file) {
+  std::unique_ptr<FILE, decltype(&std::fclose)> f(std::fopen(pem_file.c_str(), "r"), std::fclose);
+  if (!f) throw std::runtime_error("cannot open the certificate " + pem_file);
+  std::unique_ptr<X509, decltype(&X509_free)> cert(
+      PEM_read_X509(f.get(), nullptr, nullptr, nullptr), X509_free);
+  if (!cert) throw std::runtime_error(pem_file + " holds no PEM certificate");
+  char* line = X509_NAME_oneline(X509_get_subject_name(cert.get()), nullptr, 0);
+  if (!line) throw std::runtime_error(pem_file + ": its subject does not print");
+  std::string subject(line);
+  OPENSSL_free(line);
+  return subject;
 }
 
 }  // namespace foos::bus

@@ -143,6 +143,11 @@ Verdict validate(const msg::MatchState& m) {
   return c.verdict;
 }
 
+const char* role_name(uint8_t role) {
+  const std::optional<lockstep::Role> r = lockstep::role_of(role);
+  return r ? lockstep::to_string(*r) : "unknown";
+}
+
 std::optional<int> side_named_by(const std::string& agent_id) {
   auto ends_with = [&](const std::string& tail) {
     return agent_id.size() > tail.size() &&

@@ -175,7 +175,7 @@ class Reader {
  private:
   struct Listener : dds::DataReaderListener {
     std::function<void(T&&)> on_sample;
-    std::function<const std::string&(const T&)> claimed;  // Check::claimed
+    std::function<Claim(const T&)> claimed;  // Check::claimed
     const Participant* participant = nullptr;
     const GuardFilter* guard = nullptr;
     std::atomic<int>* matched;
@@ -241,10 +241,10 @@ class Participant {
   void remove_guarded_topic(dds::ContentFilteredTopic* guarded);
   // Whether this participant runs with DDS Security (FOOS_SECURITY_DIR).
   bool secured() const { return secured_; }
-  // The identity (certificate CN: identity.h) the participant of `writer` authenticated as,
-  // this participant's own included; "" unsecured, unknown, or announced with a subject its
-  // GUID does not carry.
-  std::string identity_of(const eprosima::fastrtps::rtps::GUID_t& writer) const;
+  // The identity (identity.h) the participant of `writer` authenticated as, this
+  // participant's own included; unknown when unsecured, not discovered, or announced with a
+  // subject its GUID does not carry.
+  Identity identity_of(const eprosima::fastrtps::rtps::GUID_t& writer) const;
 
  private:
   GuardFactory guards_;  // before participant_: it outlives the filtered topics
@@ -307,12 +307,16 @@ Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<voi
 template <class T, class P>
 bool Reader<T, P>::Listener::authentic(const T& sample, const dds::SampleInfo& info) const {
   if (!claimed || !participant->secured()) return true;
-  const std::string& claim = claimed(sample);
-  const std::string writer = participant->identity_of(info.sample_identity.writer_guid());
-  if (writer == claim) return true;
-  guard->refuse(kImpostor, "'" + claim.substr(0, 64) + "' written by " +
-                               (writer.empty() ? std::string("an unknown identity")
-                                               : "the identity '" + writer + "'"));
+  const Claim claim = claimed(sample);
+  const Identity writer = participant->identity_of(info.sample_identity.writer_guid());
+  if (writer.known() && writer.name == *claim.name && (!claim.role || writer.role == claim.role))
+    return true;
+  guard->refuse(kImpostor,
+                "'" + claim.name->substr(0, 64) + "'" +
+                    (claim.role ? std::string(" as ") + claim.role : std::string()) +
+                    " written by " +
+                    (writer.known() ? "the identity '" + writer.name + "' (" + writer.role + ")"
+                                    : std::string("an unknown identity")));
   return false;
 }
 

@@ -57,19 +57,24 @@ struct Verdict {
 // A reader's check: the table it reads (announced with the reader in discovery, so that a
 // writer can count its own table's readers: Participant::readers_of; empty: any table), the
 // validation of a sample (none: every well-formed sample), and who a sample says it comes from
-// (an agent's id, a process's name; none: it says nothing). Under DDS Security a sample whose
-// writer did not authenticate as the identity it claims is refused (kImpostor: bus.h, Reader).
+// (an agent's id, a process's name, and the role it acts in; none: it says nothing). Under DDS
+// Security a sample whose writer did not authenticate as the identity and role it claims is
+// refused (kImpostor: bus.h, Reader).
+struct Claim {
+  const std::string* name = nullptr;  // the agent id or process name (never null in a claim)
+  const char* role = nullptr;         // the role it acts in, if the message says
+};
 template <class T>
 struct Check {
   std::string table_id;
   std::function<Verdict(const T&)> validate;
-  std::function<const std::string&(const T&)> claimed;
+  std::function<Claim(const T&)> claimed;
 };
 
 // The reason kind of a sample whose bytes do not deserialize as the topic's type.
 inline constexpr const char* kMalformed = "malformed";
 // ... of a sample, under DDS Security, whose writer authenticated as another identity than the
-// agent or process it names (or as none the bus could check: identity.h).
+// agent or process it names, or in another role (or as none the bus could check: identity.h).
 inline constexpr const char* kImpostor = "impostor";
 
 // What the guards of this process's readers did, per topic (the readers of one topic summed).

@@ -21,8 +21,20 @@ using GuidPrefix = std::array<uint8_t, 12>;
 // subject that does not parse.
 bool subject_matches_guid(const std::string& subject, const GuidPrefix& prefix);
 
-// The common name (CN) of a one-line subject, "" when it has none. An agent's id is its
-// participant name, which is its certificate's CN (deploy/security/make-certs.sh).
-std::string common_name(const std::string& subject);
+// Who a secured participant is, from its certificate's subject: the common name (CN), which
+// is its participant name and so its agent id, and the organisational unit (OU), its role
+// (table, control, player, referee, observer, sensor, recorder, ...:
+// deploy/security/make-certs.sh). Empty fields when unsecured or unknown.
+struct Identity {
+  std::string name, role;
+  bool known() const { return !name.empty(); }
+};
+
+// The identity a one-line subject names ("" fields it lacks).
+Identity identity_of_subject(const std::string& subject);
+
+// The one-line subject of the first certificate in a PEM file; throws std::runtime_error
+// naming the file when it cannot be read.
+std::string certificate_subject(const std::string& pem_file);
 
 }  // namespace foos::bus

@@ -47,16 +47,22 @@ bus::Verdict validate(const msg::MatchState& m);
 bus::Verdict validate(const msg::SimControl& m);
 bus::Verdict validate(const msg::Diagnostics& m);
 
-// Who a message says it comes from, where it says so: an agent's id (its registrations, acks
-// and rod commands), a process's name (its diagnostics). Both are participant names, which
-// under DDS Security are the writers' certificate CNs, and the bus refuses a sample whose
-// writer authenticated as another (bus::kImpostor; docs/threat-model.md).
+// The lockstep role of a wire byte by its name (lockstep/roster.h), "unknown" for none.
+const char* role_name(uint8_t role);
+
+// Who a message says it comes from, where it says so: an agent's id and role (its
+// registrations and acks; rod commands come from players), a process's name (its
+// diagnostics). Ids are participant names, which under DDS Security are the writers'
+// certificate CNs, and roles their certificates' OUs; the bus refuses a sample whose writer
+// authenticated as another (bus::kImpostor; docs/threat-model.md).
 template <class T>
-std::function<const std::string&(const T&)> claimed_sender() {
-  if constexpr (std::is_same_v<T, msg::SimControl> || std::is_same_v<T, msg::RodCommands>)
-    return [](const T& m) -> const std::string& { return m.agent_id(); };
+std::function<bus::Claim(const T&)> claimed_sender() {
+  if constexpr (std::is_same_v<T, msg::SimControl>)
+    return [](const T& m) { return bus::Claim{&m.agent_id(), role_name(m.role())}; };
+  else if constexpr (std::is_same_v<T, msg::RodCommands>)
+    return [](const T& m) { return bus::Claim{&m.agent_id(), "player"}; };
   else if constexpr (std::is_same_v<T, msg::Diagnostics>)
-    return [](const T& m) -> const std::string& { return m.process(); };
+    return [](const T& m) { return bus::Claim{&m.process(), nullptr}; };
   else
     return {};
 }
