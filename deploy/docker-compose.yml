@@ -25,7 +25,7 @@ services:
     <<: *foos
     command: ["foos-sim", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
               "--clock", "${CLOCK:-lockstep}",
-              "--wait-agents", "3", "--wait-readers", "4",
+              "--refereed", "--wait-agents", "3", "--wait-readers", "4",
               "--state-file", "out/sim-${TABLE_ID:-table-1}.state"]
     restart: on-failure  # it resumes from its state file
     volumes:

@@ -27,7 +27,7 @@ cluster:
     - name: sim
       command: ["${FOOS_BIN}/foos-sim", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--clock", "${CLOCK}",
-                "--wait-agents", "3", "--wait-readers", "4",
+                "--refereed", "--wait-agents", "3", "--wait-readers", "4",
                 "--state-file", "${OUT}/sim-${TABLE_ID}.state"]
     # Started early so that it sees the match from the first tick. A crashed recorder is
     # restarted and appends a new segment to the file it left (the gap is reported).

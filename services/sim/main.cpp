@@ -34,6 +34,7 @@ struct Options {
   double motor_watchdog_s = 0.05;
   double duration_s = 0;  // 0: until stopped
   bool serve_at_start = false;
+  bool refereed = false;    // a match: no player resets the table, from the start
   std::string camera_file;  // a simulated camera (vision/cameras/*.yaml); none if empty
   int wait_agents = 0;      // lockstep: do not start before this many controls/referees registered
   int wait_readers = 0;     // nor before this many table_state readers (players, recorder) matched
@@ -49,6 +50,7 @@ sim::SimTableConfig table_config(const Options& o) {
   c.motor_watchdog_s = o.motor_watchdog_s;
   if (!o.camera_file.empty()) c.camera = vision::load_sim_camera_config(o.camera_file);
   c.serve_at_start = o.serve_at_start;
+  c.refereed = o.refereed;
   c.state_ticks = o.common.decision_ticks;
   return c;
 }
@@ -379,6 +381,10 @@ int main(int argc, char** argv) {
   app.add_flag("--fresh", o.fresh, "start a new table even if a state file is there");
   app.add_flag("--serve", o.serve_at_start,
                "put a ball in play at the start (else the referee serves)");
+  app.add_flag("--refereed", o.refereed,
+               "a refereed match: the ball and the score are the referee's, so a player's reset "
+               "(an experiment's episode) is refused from the start, also before the referee "
+               "registers (without it: while a referee is registered)");
   app.add_option("--camera", o.camera_file,
                  "publish the frames of this simulated camera on foos/camera_frame "
                  "(vision/cameras/sim_below.yaml)")

@@ -11,7 +11,7 @@ target_compile_definitions(test_services PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DI
 gtest_discover_tests(test_services DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS services)
 
 add_executable(test_match test_match.cpp)
-target_link_libraries(test_match PRIVATE foos_recording foos_bus GTest::gtest_main)
+target_link_libraries(test_match PRIVATE foos_recording foos_service GTest::gtest_main)
 target_compile_definitions(test_match PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
                                               FOOS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               FOOS_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/localhost.xml")

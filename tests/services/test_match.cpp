@@ -9,6 +9,7 @@
 
 #include "child_process.h"
 #include "foos/bus/bus.h"
+#include "foos/lockstep/roster.h"
 #include "foos/recording/recording.h"
 #include "foosPubSubTypes.h"
 
@@ -321,6 +322,126 @@ TEST_F(Match, EightTablesInOneDomainPlayAtOnceWithoutCrossTalk) {
     earliest_last = std::min(earliest_last, last);
   }
   EXPECT_LT(latest_first, earliest_last);
+}
+
+// The match cluster secured (foos up --secure), attacked while it plays by a participant with
+// no certificate and by one with the away agent's certificate, each trying to command home's
+// rods and motors, to pause the table, place or reset the ball and forge a table state: the
+// outsider is never matched, the away identity cannot create a writer outside its grant and
+// what it writes within it is refused (impostors, a player's reset in a refereed match), and
+// the match ends exactly as the same match unsecured and unattacked (lockstep is
+// deterministic).
+TEST_F(Match, SecuredMatchPlaysToItsEndAndNoForgeryIsObeyed) {
+  const std::regex final_score("final score: [^\n]*");
+  std::smatch reference;
+  ChildProcess open_cluster(up({"FIRST_TO=2", "TIME_LIMIT_S=150"}), out_ + "/open.log");
+  ASSERT_EQ(open_cluster.wait(120s), 0) << open_cluster.output();
+  const std::string open_log = open_cluster.output();
+  ASSERT_TRUE(std::regex_search(open_log, reference, final_score)) << open_log;
+
+  const std::string secrets = out_ + "/security";
+  ASSERT_EQ(std::system((std::string(FOOS_SOURCE_DIR) + "/deploy/security/make-certs.sh " +
+                         secrets + " > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  std::vector<std::string> argv = up({"FIRST_TO=2", "TIME_LIMIT_S=150"});
+  argv.push_back("--secure=" + secrets);
+  ChildProcess cluster(argv, out_ + "/up.log");
+
+  bus::Participant outsider("outsider");  // FOOS_SECURITY_DIR is not set in the test
+  ::setenv("FOOS_SECURITY_DIR", secrets.c_str(), 1);
+  bus::Participant away("foos-agent.away");
+  ::unsetenv("FOOS_SECURITY_DIR");
+  // Outside the away agent's grant: refused when the writer is created.
+  EXPECT_THROW(
+      (bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType>(away, bus::rod_command_topic(0))),
+      std::runtime_error);
+  for (int side : {0, 1})
+    EXPECT_THROW((bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType>(
+                     away, bus::motor_command_topic(side))),
+                 std::runtime_error);
+  EXPECT_THROW(
+      (bus::Writer<msg::TableState, msg::TableStatePubSubType>(away, bus::kTableStateTopic)),
+      std::runtime_error);
+  EXPECT_THROW(
+      (bus::Writer<msg::SimControl, msg::SimControlPubSubType>(away, bus::kRefereeAckTopic)),
+      std::runtime_error);
+
+  // The outsider writes everything; the away identity what its grant allows.
+  using Control = bus::Writer<msg::SimControl, msg::SimControlPubSubType>;
+  bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> o_rods(outsider,
+                                                                   bus::rod_command_topic(0));
+  bus::Writer<msg::MotorCommand, msg::MotorCommandPubSubType> o_motors(outsider,
+                                                                       bus::motor_command_topic(0));
+  bus::Writer<msg::TableState, msg::TableStatePubSubType> o_state(outsider, bus::kTableStateTopic);
+  Control o_control(outsider, bus::kSimControlTopic), o_ack(outsider, bus::kRefereeAckTopic);
+  Control a_control(away, bus::kSimControlTopic), a_ack(away, bus::kPlayerAckTopic);
+  auto sim_control = [](const std::string& id, lockstep::Kind kind, lockstep::Role role, int side) {
+    msg::SimControl m;
+    m.table_id("t");
+    m.agent_id(id);
+    m.kind(static_cast<uint8_t>(kind));
+    m.role(static_cast<uint8_t>(role));
+    m.side(static_cast<uint8_t>(side));
+    m.period_ticks(1);
+    return m;
+  };
+  msg::SimControl pause = sim_control("foos-referee", lockstep::Kind::Pause,
+                                      lockstep::Role::Referee, lockstep::kNoSide);
+  msg::SimControl serve_in_goal =
+      sim_control("foos-referee", lockstep::Kind::Ack, lockstep::Role::Referee, lockstep::kNoSide);
+  serve_in_goal.action(static_cast<uint8_t>(lockstep::Action::PlaceBall));
+  serve_in_goal.x_m(0.55);
+  serve_in_goal.vx_mps(3.0);
+  msg::SimControl enlist_home =
+      sim_control("foos-opponent.home", lockstep::Kind::Register, lockstep::Role::Player, 0);
+  msg::SimControl pause_as_referee =
+      sim_control("foos-agent.away", lockstep::Kind::Pause, lockstep::Role::Referee, 1);
+  msg::SimControl enlist_control =
+      sim_control("foos-agent.away", lockstep::Kind::Register, lockstep::Role::Control, 1);
+  msg::SimControl reset =
+      sim_control("foos-agent.away", lockstep::Kind::Ack, lockstep::Role::Player, 1);
+  reset.action(static_cast<uint8_t>(lockstep::Action::Reset));
+  reset.ball_in_play(true);
+  reset.x_m(-0.55);
+  reset.vx_mps(-3.0);
+  msg::RodCommands rods;
+  rods.table_id("t");
+  rods.agent_id("foos-opponent.home");
+  msg::MotorCommand motors;
+  motors.table_id("t");
+  msg::TableState forged;
+  forged.table_id("t");
+  forged.score()[0] = 50;
+
+  int outsider_matched = 0, writes = 0;
+  while (cluster.running()) {
+    outsider_matched = std::max({outsider_matched, o_rods.matched(), o_motors.matched(),
+                                 o_state.matched(), o_control.matched(), o_ack.matched()});
+    o_rods.write(rods);
+    o_motors.write(motors);
+    o_state.write(forged);
+    o_control.write(pause);
+    o_ack.write(serve_in_goal);
+    for (const msg::SimControl& m : {pause, enlist_home, pause_as_referee, enlist_control})
+      a_control.write(m);
+    a_ack.write(reset);
+    ++writes;
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_EQ(cluster.wait(), 0) << cluster.output();
+  const std::string log = cluster.output();
+  EXPECT_GT(writes, 10);
+  EXPECT_EQ(outsider_matched, 0);
+  std::smatch secured;
+  ASSERT_TRUE(std::regex_search(log, secured, final_score)) << log;
+  EXPECT_EQ(secured.str(), reference.str()) << log;
+  EXPECT_EQ(log.find("UNSECURED"), std::string::npos) << log;
+  EXPECT_NE(log.find("foos-sim: dropped a sample on foos/sim_control: impostor"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("reset from foos-agent.away, a player, in a refereed match"),
+            std::string::npos)
+      << log;
 }
 
 // deploy/clusters/match-vision.yaml: the simulator's camera -> foos-vision -> foos/ball ->

@@ -140,6 +140,36 @@ TEST_F(SimTableTest, AnActionOutsideItsRoleIsRefused) {
   EXPECT_EQ(drops.size(), 6u);
 }
 
+// An agent's reset is an experiment's; in a refereed match (a referee registered) the ball and
+// the score are the referee's, and a player's reset is refused.
+TEST_F(SimTableTest, APlayersResetIsRefusedInARefereedMatch) {
+  table.on_control(message("ref", Kind::Register, Role::Referee));
+  table.begin_tick();
+  ControlMessage reset = message("agent", Kind::Ack, Role::Player, 0, Action::Reset);
+  reset.ball_in_play = true;
+  reset.x_m = 0.5;
+  table.on_control(reset, SimTable::Via::PlayerAck);
+  EXPECT_EQ(drops.back(), "not allowed: reset from agent, a player, in a refereed match");
+  EXPECT_FALSE(table.state().ball.in_play);
+  table.end_tick();
+  table.on_control(message("ref", Kind::Unregister, Role::Referee));
+  table.begin_tick();
+  reset.tick = 1;
+  table.on_control(reset, SimTable::Via::PlayerAck);  // no referee now: an experiment's reset
+  EXPECT_TRUE(table.state().ball.in_play);
+  EXPECT_EQ(drops.size(), 1u);
+  // A table started for a refereed match refuses it before any referee registered.
+  SimTableConfig refereed;
+  refereed.refereed = true;
+  SimTable match(model, refereed);
+  match.on_drop = table.on_drop;
+  match.begin_tick();
+  reset.tick = 0;
+  match.on_control(reset, SimTable::Via::PlayerAck);
+  EXPECT_EQ(drops.back(), "not allowed: reset from agent, a player, in a refereed match");
+  EXPECT_FALSE(match.state().ball.in_play);
+}
+
 TEST_F(SimTableTest, AnAckPlacesTheBallOnceAndAFutureAckIsStale) {
   table.on_control(place(0, 0.1, -0.05, 1.0, 0.0));
   ASSERT_TRUE(table.state().ball.in_play);

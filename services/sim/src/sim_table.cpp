@@ -124,6 +124,11 @@ void SimTable::on_control(const ControlMessage& c, Via via) {
   if (!lockstep::allowed(*role, *action))
     return drop("not allowed", std::string(lockstep::to_string(*action)) + " from " + c.agent_id +
                                    ", " + article(*role) + " " + lockstep::to_string(*role));
+  // A refereed match is the referee's: a player's reset (an experiment's episode) would set
+  // the ball and the score as that player likes.
+  if (*action == Action::Reset && *role == Role::Player &&
+      (config_.refereed || roster_.count(Role::Referee) > 0))
+    return drop("not allowed", "reset from " + c.agent_id + ", a player, in a refereed match");
   const bool places_ball =
       *action == Action::PlaceBall || (*action == Action::Reset && c.ball_in_play);
   const double r = model_.ball_radius_m;

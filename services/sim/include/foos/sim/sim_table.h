@@ -52,6 +52,9 @@ struct SimTableConfig {
   double motor_watchdog_s = 0.05;  // a side's rods hold after this long without motor commands
   std::optional<vision::SimCameraConfig> camera;  // the frames of this camera, if any
   bool serve_at_start = false;  // a ball in play at the start (else the referee serves)
+  // A refereed match: a player's reset is refused from the start (else only while a referee
+  // is registered, so an experiment's agent resets its episodes).
+  bool refereed = false;
   // table_state is published on every state_ticks-th tick (the decision ticks: the players,
   // the referee and the Star-Kick learner read no other), carrying the events of the ticks in
   // between; rod_feedback goes out every tick.
