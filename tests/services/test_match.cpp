@@ -326,7 +326,8 @@ TEST_F(Match, EightTablesInOneDomainPlayAtOnceWithoutCrossTalk) {
 
 // The match cluster secured (foos up --secure), attacked while it plays by a participant with
 // no certificate and by one with the away agent's certificate, each trying to command home's
-// rods and motors, to pause the table, place or reset the ball and forge a table state: the
+// rods and motors, to pause the table, place or reset the ball and forge a table state, the
+// second also squatting 50 instances on each keyed topic of its grant: the
 // outsider is never matched, the away identity cannot create a writer outside its grant and
 // what it writes within it is refused (impostors, a player's reset in a refereed match), and
 // the match ends exactly as the same match unsecured and unattacked (lockstep is
@@ -414,8 +415,31 @@ TEST_F(Match, SecuredMatchPlaysToItsEndAndNoForgeryIsObeyed) {
   forged.table_id("t");
   forged.score()[0] = 50;
 
+  // And squats: 50 fake instances on each keyed topic the away agent may write, every 100 ms
+  // (other agent ids of this table, other tables' ids, other process names).
+  bus::Writer<msg::RodCommands, msg::RodCommandsPubSubType> a_rods(away, bus::rod_command_topic(1));
+  bus::Writer<msg::Diagnostics, msg::DiagnosticsPubSubType> a_diagnostics(away,
+                                                                          bus::kDiagnosticsTopic);
+  auto squat = [&] {
+    for (int i = 0; i < 50; ++i) {
+      const std::string id = "squatter-" + std::to_string(i);
+      a_control.write(sim_control(id, lockstep::Kind::Register, lockstep::Role::Player, 1));
+      msg::SimControl ack = sim_control(id, lockstep::Kind::Ack, lockstep::Role::Player, 1);
+      a_ack.write(ack);
+      msg::RodCommands c = rods;
+      c.agent_id(i % 2 ? id : "foos-agent.away");
+      c.table_id(i % 2 ? "t" : "t-" + id);
+      a_rods.write(c);
+      msg::Diagnostics d;
+      d.table_id("t");
+      d.process(id);
+      a_diagnostics.write(d);
+    }
+  };
+
   int outsider_matched = 0, writes = 0;
   while (cluster.running()) {
+    if (writes % 10 == 0) squat();
     outsider_matched = std::max({outsider_matched, o_rods.matched(), o_motors.matched(),
                                  o_state.matched(), o_control.matched(), o_ack.matched()});
     o_rods.write(rods);
