@@ -25,7 +25,8 @@ services:
     <<: *foos
     command: ["foos-sim", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
               "--clock", "${CLOCK:-lockstep}",
-              "--refereed", "--wait-agents", "3", "--wait-readers", "4",
+              "--refereed", "--wait-agents", "3", "--wait-players", "2",
+                "--wait-readers", "4",
               "--state-file", "out/sim-${TABLE_ID:-table-1}.state"]
     restart: on-failure  # it resumes from its state file
     volumes:
@@ -55,14 +56,16 @@ services:
     <<: *foos
     command: ["foos-opponent", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
               "--side", "home",
-              "--player", "classic", "--skill", "${HOME_SKILL:-strong}"]
+              "--player", "classic", "--skill", "${HOME_SKILL:-strong}",
+              "--wait-command-readers", "2"]
     depends_on: [control-home]
 
   player-away:
     <<: *foos
     command: ["foos-opponent", "--table-id", "${TABLE_ID:-table-1}", "--seed", "${SEED:-0}",
               "--side", "away",
-              "--player", "classic", "--skill", "${AWAY_SKILL:-weak}"]
+              "--player", "classic", "--skill", "${AWAY_SKILL:-weak}",
+              "--wait-command-readers", "2"]
     depends_on: [control-away]
 
   referee:

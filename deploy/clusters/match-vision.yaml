@@ -29,7 +29,8 @@ cluster:
     - name: sim
       command: ["${FOOS_BIN}/foos-sim", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--clock", "${CLOCK}",
-                "--refereed", "--wait-agents", "4", "--wait-readers", "4",
+                "--refereed", "--wait-agents", "4", "--wait-players", "2",
+                "--wait-readers", "4",
                 "--camera", "${CAMERA}", "--state-file", "${OUT}/sim-${TABLE_ID}.state"]
     # Started early so that it sees the match from the first tick. A crashed recorder is
     # restarted and appends a new segment to the file it left (the gap is reported).
@@ -51,12 +52,14 @@ cluster:
     - name: player-home
       command: ["${FOOS_BIN}/foos-opponent", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--side", "home",
-                "--player", "classic", "--skill", "${HOME_SKILL}", "--ball", "vision"]
+                "--player", "classic", "--skill", "${HOME_SKILL}", "--ball", "vision",
+                "--wait-command-readers", "2"]
       depends_on: [control-home]
     - name: player-away
       command: ["${FOOS_BIN}/foos-opponent", "--table-id", "${TABLE_ID}", "--seed", "${SEED}",
                 "--side", "away",
-                "--player", "classic", "--skill", "${AWAY_SKILL}", "--ball", "vision"]
+                "--player", "classic", "--skill", "${AWAY_SKILL}", "--ball", "vision",
+                "--wait-command-readers", "2"]
       depends_on: [control-away]
     # Last, and a moment later, so that the players are there when it serves. Its clean exit is
     # the match's end; a crash restarts it and it resumes the match from its state file (a

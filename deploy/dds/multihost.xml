@@ -14,6 +14,11 @@
              for a resend; the kernel caps this at net.core.rmem_max / wmem_max. -->
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>
+        <!-- Each initial peer is announced to the ports of this many participants of that host
+             (Fast DDS's default, 4, left a fifth process of one host, e.g. a table PC's
+             players, unseen by unicast: a secured match with two more participants on the
+             host never started). -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="foos_multihost" is_default_profile="true">

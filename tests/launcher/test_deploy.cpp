@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "foos/launcher/cluster.h"
 #include "test_util.h"
@@ -30,11 +33,13 @@ Cluster match_in_image() {
 }
 
 // docker-compose with none of the caller's variables, so only the file's defaults count.
+// `files` after docker-compose.yml: its overrides (docker-compose.secure.yml).
 int docker_compose(const std::vector<std::string>& args, ScratchDir& dir, std::string* out,
-                   std::string* err) {
+                   std::string* err, const std::vector<std::string>& files = {}) {
   std::vector<std::string> argv = {
       "/usr/bin/env", "-i",    "PATH=/usr/bin:/bin", "HOME=" + dir.path().string(), kDockerCompose,
       "-f",           kCompose};
+  for (const std::string& f : files) argv.push_back("-f"), argv.push_back(f);
   argv.insert(argv.end(), args.begin(), args.end());
   Child c(argv, dir, "compose");
   const int code = c.wait(60);
@@ -96,6 +101,45 @@ TEST(Deploy, ComposeRunsWhatTheMatchClusterRuns) {
       EXPECT_TRUE(s["depends_on"][dep]) << p.name << " " << dep;
   }
   EXPECT_TRUE(services["recorder"]["volumes"]) << "the recording needs a volume";
+}
+
+// docker-compose.secure.yml over docker-compose.yml: every service runs secured from the
+// mounted security folder and keeps its own volumes; each runs a program whose participant
+// name (its identity) deploy/security/make-certs.sh makes.
+TEST(Deploy, SecureComposeProfileGivesEveryServiceItsIdentity) {
+  ASSERT_TRUE(std::filesystem::exists(kDockerCompose))
+      << kDockerCompose << " is missing: deploy/setup.sh installs it (Debian's docker-compose)";
+  ScratchDir dir;
+  std::string out, err, plain;
+  ASSERT_EQ(
+      docker_compose({"config"}, dir, &out, &err, {kRoot + "/deploy/docker-compose.secure.yml"}), 0)
+      << err;
+  ASSERT_EQ(docker_compose({"config"}, dir, &plain, &err), 0) << err;
+  const YAML::Node services = YAML::Load(out)["services"];
+  const YAML::Node open_services = YAML::Load(plain)["services"];
+  std::ifstream certs(kRoot + "/deploy/security/make-certs.sh");
+  const std::string script((std::istreambuf_iterator<char>(certs)), {});
+  EXPECT_EQ(services.size(), open_services.size());
+  for (const auto& entry : services) {
+    const std::string name = entry.first.as<std::string>();
+    const YAML::Node s = entry.second;
+    EXPECT_EQ(s["environment"]["FOOS_SECURITY_DIR"].as<std::string>(""), "/foos/security") << name;
+    std::vector<std::string> volumes = s["volumes"].as<std::vector<std::string>>();
+    EXPECT_EQ(std::count_if(volumes.begin(), volumes.end(),
+                            [](const std::string& v) {
+                              return v.find(":/foos/security:ro") != std::string::npos;
+                            }),
+              1)
+        << name;
+    const size_t own = open_services[name]["volumes"] ? open_services[name]["volumes"].size() : 0;
+    EXPECT_EQ(volumes.size(), own + 1) << name;
+    // The identity: the program's participant name (foos-control.home for --side home).
+    const auto command = s["command"].as<std::vector<std::string>>();
+    std::string identity = command[0];
+    for (size_t i = 0; i + 1 < command.size(); ++i)
+      if (command[i] == "--side") identity += "." + command[i + 1];
+    EXPECT_NE(script.find("\"" + identity + "|"), std::string::npos) << name << ": " << identity;
+  }
 }
 
 }  // namespace

@@ -324,10 +324,10 @@ TEST_F(Match, EightTablesInOneDomainPlayAtOnceWithoutCrossTalk) {
   EXPECT_LT(latest_first, earliest_last);
 }
 
-// The match cluster secured (foos up --secure), attacked while it plays by a participant with
-// no certificate and by one with the away agent's certificate, each trying to command home's
-// rods and motors, to pause the table, place or reset the ball and forge a table state, the
-// second also squatting 50 instances on each keyed topic of its grant: the
+// The match cluster secured (foos up --secure, on deploy/dds/multihost.xml), attacked while it
+// plays by a participant with no certificate and by one with the away agent's certificate, each
+// trying to command home's rods and motors, to pause the table, place or reset the ball and forge a
+// table state, the second also squatting 50 instances on each keyed topic of its grant: the
 // outsider is never matched, the away identity cannot create a writer outside its grant and
 // what it writes within it is refused (impostors, a player's reset in a refereed match), and
 // the match ends exactly as the same match unsecured and unattacked (lockstep is
@@ -345,7 +345,11 @@ TEST_F(Match, SecuredMatchPlaysToItsEndAndNoForgeryIsObeyed) {
                          secrets + " > /dev/null 2>&1")
                             .c_str()),
             0);
-  std::vector<std::string> argv = up({"FIRST_TO=2", "TIME_LIMIT_S=150"});
+  // On the several-hosts profile (initial peers: this host and two more), which the attackers
+  // on this host's profile reach as well.
+  std::vector<std::string> argv =
+      up({"FIRST_TO=2", "TIME_LIMIT_S=150",
+          "DDS_PROFILE=" + std::string(FOOS_SOURCE_DIR) + "/deploy/dds/multihost.xml"});
   argv.push_back("--secure=" + secrets);
   ChildProcess cluster(argv, out_ + "/up.log");
 
@@ -438,8 +442,12 @@ TEST_F(Match, SecuredMatchPlaysToItsEndAndNoForgeryIsObeyed) {
   };
 
   int outsider_matched = 0, writes = 0;
-  while (cluster.running()) {
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  bool playing = false;
+  while (cluster.running() && std::chrono::steady_clock::now() < deadline) {
     if (writes % 10 == 0) squat();
+    if (!playing && writes % 10 == 0)
+      playing = cluster.output().find("kickoff") != std::string::npos;
     outsider_matched = std::max({outsider_matched, o_rods.matched(), o_motors.matched(),
                                  o_state.matched(), o_control.matched(), o_ack.matched()});
     o_rods.write(rods);
@@ -456,6 +464,7 @@ TEST_F(Match, SecuredMatchPlaysToItsEndAndNoForgeryIsObeyed) {
   ASSERT_EQ(cluster.wait(), 0) << cluster.output();
   const std::string log = cluster.output();
   EXPECT_GT(writes, 10);
+  EXPECT_TRUE(playing) << log;
   EXPECT_EQ(outsider_matched, 0);
   std::smatch secured;
   ASSERT_TRUE(std::regex_search(log, secured, final_score)) << log;
