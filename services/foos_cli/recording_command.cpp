@@ -46,6 +46,8 @@ int info(const std::string& file, bool salvage) {
                                  ? (std::to_string(reader.index().size()) + " chunks").c_str()
                                  : "none (its writer did not close it); the chunks are scanned");
   std::map<std::string, uint64_t> per_topic;
+  // Under DDS Security (version 2): how many samples of each topic each identity wrote.
+  std::map<std::string, std::map<std::string, uint64_t>> writers;
   recording::Sample s;
   double first = 0, last = 0;
   uint64_t n = 0;
@@ -64,6 +66,7 @@ int info(const std::string& file, bool salvage) {
     if (n++ == 0) first = s.receive_monotonic_s;
     last = s.receive_monotonic_s;
     ++per_topic[s.topic];
+    if (!s.writer.empty()) ++writers[s.topic][s.writer + " (" + s.writer_role + ")"];
     if (s.topic != bus::kTableStateTopic || !recording::decode(s.cdr, state)) continue;
     if (runs.empty() || state.epoch() != runs.back().epoch || state.tick() < runs.back().last_tick)
       runs.push_back({state.epoch(), state.tick(), state.tick(), state.time_s(), state.time_s()});
@@ -76,9 +79,20 @@ int info(const std::string& file, bool salvage) {
   }
   std::printf("%llu samples in %zu chunks over %.3f s of recording\n",
               static_cast<unsigned long long>(n), reader.chunks_read().size(), last - first);
-  for (const recording::TopicInfo& t : h.topics)
-    std::printf("  %s (%s): %llu\n", t.topic.c_str(), t.type.c_str(),
-                static_cast<unsigned long long>(per_topic[t.topic]));
+  for (const recording::TopicInfo& t : h.topics) {
+    const uint64_t count = per_topic[t.topic];
+    std::printf("  %s (%s): %llu", t.topic.c_str(), t.type.c_str(),
+                static_cast<unsigned long long>(count));
+    uint64_t identified = 0;
+    for (const auto& [who, k] : writers[t.topic]) {
+      std::printf("%s %s %llu", identified == 0 ? "; written by" : ",", who.c_str(),
+                  static_cast<unsigned long long>(k));
+      identified += k;
+    }
+    if (identified > 0 && identified < count)
+      std::printf(", no identity %llu", static_cast<unsigned long long>(count - identified));
+    std::printf("\n");
+  }
   const std::vector<recording::SegmentInfo>& segments = reader.segments();
   std::printf("segments: %zu%s\n", segments.size(),
               segments.size() > 1 ? " (the recorder was restarted)" : "");

@@ -76,6 +76,7 @@ struct Received {
   double monotonic_s = 0;
   size_t topic = 0;
   std::string cdr;
+  bus::Identity writer;  // under DDS Security: whom its writer authenticated as
 };
 
 class Recorder {
@@ -188,7 +189,11 @@ class Recorder {
   void subscribe(size_t index) {
     static_assert(std::is_same_v<typename PubSubType::type, T>);
     auto reader = std::make_shared<bus::Reader<T, PubSubType>>(
-        participant_, topics_[index], [this, index](T&& m) { on_sample(index, std::move(m)); },
+        participant_, topics_[index],
+        std::function<void(T&&, const bus::Identity&)>(
+            [this, index](T&& m, const bus::Identity& writer) {
+              on_sample(index, std::move(m), writer);
+            }),
         /*keep_all=*/true, service::checked<T>(o_.common.table_id));
     readers_.push_back({reader, [r = reader.get()] { return r->matched(); }});
   }
@@ -205,13 +210,14 @@ class Recorder {
   }
 
   template <class T>
-  void on_sample(size_t index, T&& m) {
+  void on_sample(size_t index, T&& m, const bus::Identity& writer) {
     const auto now = Clock::now();
     const auto now_unix = std::chrono::system_clock::now();
     Received r{std::chrono::duration<double>(now_unix.time_since_epoch()).count(),
                monotonic_offset_s_ + std::chrono::duration<double>(now - start_).count(),
                index,
-               {}};
+               {},
+               writer};
     recording::encode(m, r.cdr);
     inbox_.push(std::move(r));
   }
@@ -224,7 +230,7 @@ class Recorder {
   }
 
   void record(const Received& r) {
-    writer_.write(r.topic, r.monotonic_s, r.unix_s, r.cdr);
+    writer_.write(r.topic, r.monotonic_s, r.unix_s, r.cdr, r.writer.name, r.writer.role);
     ++counts_[r.topic];
   }
 

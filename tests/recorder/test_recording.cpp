@@ -469,7 +469,41 @@ TEST(Recording, NewerFormatVersionIsRefused) {
     RecordingReader r(path.string());
     FAIL() << "a newer format was read";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("format version 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("format version " +
+                                         std::to_string(recording::kFormatVersion + 1)),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// Version 2: every record names the identity its writer authenticated as (or none), kept per
+// chunk, across chunks; a version 1 file (no writers) reads as before.
+TEST(Recording, EachRecordKeepsItsWritersIdentity) {
+  const std::vector<Expected> expected = samples_of_every_type(30);
+  for (uint16_t version : {uint16_t{1}, recording::kFormatVersion}) {
+    const fs::path path = temp_file("writers-" + std::to_string(version) + ".foosrec");
+    recording::Header h = test_header();
+    h.format_version = version;
+    {
+      RecordingWriter w(path.string(), h, small_chunks());
+      for (size_t i = 0; i < expected.size(); ++i) {
+        recording::Sample s = to_sample(expected[i]);
+        if (i % 3 == 1) s.writer = "foos-sim", s.writer_role = "table";
+        if (i % 3 == 2) s.writer = "foos-control.home", s.writer_role = "control";
+        w.write(s);
+      }
+    }
+    RecordingReader r(path.string());
+    EXPECT_EQ(r.header().format_version, version);
+    const std::vector<recording::Sample> got = read_all(r);
+    ASSERT_EQ(got.size(), expected.size());
+    EXPECT_GT(r.chunks_read().size(), 2u);
+    for (size_t i = 0; i < got.size(); ++i) {
+      const bool kept = version >= 2 && i % 3 != 0;
+      EXPECT_EQ(got[i].writer, kept ? (i % 3 == 1 ? "foos-sim" : "foos-control.home") : "") << i;
+      EXPECT_EQ(got[i].writer_role, kept ? (i % 3 == 1 ? "table" : "control") : "") << i;
+      EXPECT_EQ(got[i].cdr, to_sample(expected[i]).cdr) << i;
+    }
   }
 }
 

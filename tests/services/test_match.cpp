@@ -6,6 +6,7 @@
 #include <csignal>
 #include <filesystem>
 #include <regex>
+#include <set>
 
 #include "child_process.h"
 #include "foos/bus/bus.h"
@@ -475,6 +476,22 @@ TEST_F(Match, SecuredMatchPlaysToItsEndAndNoForgeryIsObeyed) {
   EXPECT_NE(log.find("reset from foos-agent.away, a player, in a refereed match"),
             std::string::npos)
       << log;
+  // The recording names every sample's writer by the identity it authenticated as.
+  recording::RecordingReader reader(out_ + "/match-t.rec");
+  std::map<std::string, std::set<std::string>> writers;
+  uint64_t samples = 0;
+  for (recording::Sample s; reader.next(s); ++samples)
+    writers[s.topic].insert(s.writer + "/" + s.writer_role);
+  EXPECT_GT(samples, 1000u);
+  EXPECT_EQ(writers[bus::kTableStateTopic], std::set<std::string>{"foos-sim/table"});
+  EXPECT_EQ(writers[bus::rod_command_topic(0)], std::set<std::string>{"foos-opponent.home/player"});
+  EXPECT_EQ(writers[bus::motor_command_topic(1)],
+            std::set<std::string>{"foos-control.away/control"});
+  EXPECT_EQ(writers[bus::kRefereeAckTopic], std::set<std::string>{"foos-referee/referee"});
+  // The away agent's own registration and reset ack are recorded as its (they are what it
+  // may write; foos-sim refused the reset), never as another's.
+  for (const auto& [topic, who] : writers)
+    for (const std::string& w : who) EXPECT_FALSE(w.empty() || w == "/") << topic;
 }
 
 // deploy/clusters/match-vision.yaml: the simulator's camera -> foos-vision -> foos/ball ->

@@ -131,16 +131,22 @@ Header parse_header(std::string_view body) {
   return h;
 }
 
-// A chunk's body: compression, record count, first and last receive times, its topics, the
-// records' size as written; then the records, as they are or compressed.
+// A chunk's body: compression, record count, first and last receive times, its topics, (from
+// version 2) its writers (count u16, then name and role strings each), the records' size as
+// written; then the records, as they are or compressed.
 void put_chunk_head(std::string& b, const ChunkInfo& c, Compression compression,
-                    size_t records_bytes) {
+                    size_t records_bytes, uint16_t version,
+                    const std::vector<std::pair<std::string, std::string>>& writers) {
   put<uint8_t>(b, static_cast<uint8_t>(compression));
   put<uint32_t>(b, c.records);
   put<double>(b, c.first_monotonic_s);
   put<double>(b, c.last_monotonic_s);
   put<uint16_t>(b, static_cast<uint16_t>(c.topics.size()));
   for (uint16_t t : c.topics) put<uint16_t>(b, t);
+  if (version >= 2) {
+    put<uint16_t>(b, static_cast<uint16_t>(writers.size()));
+    for (const auto& [name, role] : writers) put_string(b, name), put_string(b, role);
+  }
   put<uint32_t>(b, static_cast<uint32_t>(records_bytes));
 }
 
@@ -155,9 +161,11 @@ void put_index_entry(std::string& b, const ChunkInfo& c) {
   for (uint16_t t : c.topics) put<uint16_t>(b, t);
 }
 
-// A record: topic index (u16), receive monotonic and unix seconds (f64), CDR length (u32) and
-// bytes.
-constexpr size_t kRecordHead = 2 + 8 + 8 + 4;
+// A record: topic index (u16), (from version 2) its writer's index in the chunk's writers (u16,
+// kNoWriter: unknown), receive monotonic and unix seconds (f64), CDR length (u32) and bytes.
+constexpr uint16_t kNoWriter = 0xFFFF;
+// At most this many writers a chunk (a chunk is sealed before a record of one more).
+constexpr size_t kMaxChunkWriters = 1024;
 
 }  // namespace
 
@@ -182,6 +190,7 @@ RecordingWriter::RecordingWriter(const std::string& path, const Header& header,
   if (open == Open::kAppend && append_to_open_file(header)) return;
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(os_error(path, "cannot create the recording"));
+  version_ = header.format_version;
   out_.assign(kMagic, sizeof kMagic);
   put_op(out_, Op::kHeader, header_body(header));
   write_out();
@@ -202,6 +211,7 @@ bool RecordingWriter::append_to_open_file(const Header& header) {
     for (size_t i = 0; same_topics && i < h.topics.size(); ++i)
       same_topics =
           h.topics[i].topic == header.topics[i].topic && h.topics[i].type == header.topics[i].type;
+    version_ = h.format_version;  // an appended version 1 file stays one
     if (h.table_id != header.table_id || h.seed != header.seed || !same_topics)
       throw std::runtime_error(path_ + ": cannot append: it records table " + h.table_id +
                                ", seed " + std::to_string(h.seed) + ", " +
@@ -250,7 +260,8 @@ RecordingWriter::~RecordingWriter() {
 }
 
 void RecordingWriter::write(size_t topic, double receive_monotonic_s, double receive_unix_s,
-                            std::string_view cdr) {
+                            std::string_view cdr, std::string_view writer,
+                            std::string_view writer_role) {
   if (fd_ < 0) throw std::logic_error(path_ + ": write after close");
   if (topic >= topics_.size())
     throw std::invalid_argument(path_ + ": topic index " + std::to_string(topic) +
@@ -261,11 +272,24 @@ void RecordingWriter::write(size_t topic, double receive_monotonic_s, double rec
   // A chunk spans at most chunk_span_s of receive time: sealed before a record beyond it.
   if (open_.records > 0 && receive_monotonic_s - open_.first_monotonic_s >= options_.chunk_span_s)
     seal_chunk();
+  uint16_t writer_index = kNoWriter;
+  if (version_ >= 2 && !writer.empty()) {
+    const auto known = std::find_if(open_writers_.begin(), open_writers_.end(), [&](const auto& w) {
+      return w.first == writer && w.second == writer_role;
+    });
+    if (known == open_writers_.end() && open_writers_.size() >= kMaxChunkWriters) seal_chunk();
+    const auto it = std::find_if(open_writers_.begin(), open_writers_.end(), [&](const auto& w) {
+      return w.first == writer && w.second == writer_role;
+    });
+    writer_index = static_cast<uint16_t>(it - open_writers_.begin());
+    if (it == open_writers_.end()) open_writers_.emplace_back(writer, writer_role);
+  }
   if (open_.records == 0) open_.first_monotonic_s = receive_monotonic_s;
   open_.last_monotonic_s = receive_monotonic_s;
   ++open_.records;
   open_topics_[topic] = true;
   put<uint16_t>(chunk_, static_cast<uint16_t>(topic));
+  if (version_ >= 2) put<uint16_t>(chunk_, writer_index);
   put<double>(chunk_, receive_monotonic_s);
   put<double>(chunk_, receive_unix_s);
   put<uint32_t>(chunk_, static_cast<uint32_t>(cdr.size()));
@@ -284,7 +308,7 @@ void RecordingWriter::write(const Sample& s) {
     if (topics_[i].type != s.type)
       throw std::invalid_argument(path_ + ": a sample of type " + s.type + " on " + s.topic +
                                   ", which the header gives type " + topics_[i].type);
-    write(i, s.receive_monotonic_s, s.receive_unix_s, s.cdr);
+    write(i, s.receive_monotonic_s, s.receive_unix_s, s.cdr, s.writer, s.writer_role);
     return;
   }
   throw std::invalid_argument(path_ + ": topic " + s.topic + " is not in the header");
@@ -296,7 +320,7 @@ void RecordingWriter::seal_chunk() {
   for (size_t i = 0; i < open_topics_.size(); ++i)
     if (open_topics_[i]) open_.topics.push_back(static_cast<uint16_t>(i));
   std::string body;
-  put_chunk_head(body, open_, options_.compression, chunk_.size());
+  put_chunk_head(body, open_, options_.compression, chunk_.size(), version_, open_writers_);
   if (options_.compression == Compression::kZlib) {
     const size_t head = body.size();
     uLongf n = ::compressBound(static_cast<uLong>(chunk_.size()));
@@ -316,6 +340,7 @@ void RecordingWriter::seal_chunk() {
   index_.push_back(open_);
   open_ = ChunkInfo{};
   open_topics_.assign(topics_.size(), false);
+  open_writers_.clear();
   chunk_.clear();
 }
 
@@ -581,6 +606,11 @@ bool RecordingReader::enter_chunk(uint64_t at, uint64_t op_bytes) {
     c.last_monotonic_s = in.get<double>();
     c.topics.resize(in.get<uint16_t>());
     for (uint16_t& t : c.topics) t = in.get<uint16_t>();
+    writers_.clear();
+    if (header_.format_version >= 2) {
+      writers_.resize(in.get<uint16_t>());
+      for (auto& [name, role] : writers_) name = in.string(), role = in.string();
+    }
     const auto records_bytes = in.get<uint32_t>();
     const std::string_view stored = std::string_view(chunk_).substr(in.at);
     if (compression == static_cast<uint8_t>(Compression::kNone)) {
@@ -666,6 +696,13 @@ bool RecordingReader::next(Sample& s) {
       try {
         const auto topic = in.get<uint16_t>();
         if (topic >= header_.topics.size()) throw Short{};
+        const uint16_t writer = header_.format_version >= 2 ? in.get<uint16_t>() : kNoWriter;
+        if (writer != kNoWriter && writer >= writers_.size()) throw Short{};
+        if (writer == kNoWriter) {
+          s.writer.clear(), s.writer_role.clear();
+        } else {
+          s.writer = writers_[writer].first, s.writer_role = writers_[writer].second;
+        }
         s.receive_monotonic_s = in.get<double>();
         s.receive_unix_s = in.get<double>();
         const std::string_view cdr = in.bytes(in.get<uint32_t>());
@@ -675,8 +712,8 @@ bool RecordingReader::next(Sample& s) {
       } catch (const Short&) {
         stop(End::kCorrupt, "chunk at byte " + std::to_string(chunk_at_) + ": record " +
                                 std::to_string(chunks_read_.back().records - left_) +
-                                " runs past the chunk or names no topic of the header; the rest "
-                                "of the file is unread");
+                                " runs past the chunk or names no topic of the header or no "
+                                "writer of the chunk; the rest of the file is unread");
         if (resync(offset_)) continue;  // salvage: the next op after this chunk
         return false;
       }

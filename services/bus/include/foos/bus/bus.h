@@ -166,6 +166,10 @@ class Reader {
   // sample). keep_all: see reader_qos.
   Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
          bool keep_all = false, Check<T> check = {});
+  // The same, `on_sample` also given the identity the sample's writer authenticated as
+  // (unknown when unsecured: Participant::identity_of), for a recorder.
+  Reader(Participant& p, const std::string& topic,
+         std::function<void(T&&, const Identity& writer)> on_sample, bool keep_all, Check<T> check);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -173,17 +177,29 @@ class Reader {
   bool wait_for_writers(int n, std::chrono::milliseconds timeout) const;
 
  private:
+  // Both callbacks are set before the DDS reader exists: a sample may arrive at once.
+  Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
+         std::function<void(T&&, const Identity&)> on_sample_from, bool keep_all, Check<T> check);
   struct Listener : dds::DataReaderListener {
     std::function<void(T&&)> on_sample;
-    std::function<Claim(const T&)> claimed;  // Check::claimed
+    std::function<void(T&&, const Identity&)> on_sample_from;  // or this one
+    std::function<Claim(const T&)> claimed;                    // Check::claimed
     const Participant* participant = nullptr;
     const GuardFilter* guard = nullptr;
     std::atomic<int>* matched;
     void on_data_available(dds::DataReader* reader) override {
       T sample;
       dds::SampleInfo info;
-      while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK)
-        if (info.valid_data && authentic(sample, info)) on_sample(std::move(sample));
+      while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data || !authentic(sample, info)) continue;
+        if (on_sample_from)
+          on_sample_from(std::move(sample),
+                         participant->secured()
+                             ? participant->identity_of(info.sample_identity.writer_guid())
+                             : Identity{});
+        else
+          on_sample(std::move(sample));
+      }
     }
     // Under DDS Security, a sample that names its agent or process is taken only from a writer
     // that authenticated as it (the writer's GUID is not in the content filter's sample info
@@ -290,12 +306,14 @@ bool Writer<T, P>::wait_for_readers(int n, std::chrono::milliseconds timeout) co
 
 template <class T, class P>
 Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
-                     bool keep_all, Check<T> check)
+                     std::function<void(T&&, const Identity&)> on_sample_from, bool keep_all,
+                     Check<T> check)
     : participant_(p), guard_(topic, check) {
   const std::string table_id = check.table_id;
   topic_ = p.topic<P>(topic);
   guarded_ = p.guarded_topic(topic_, &guard_, table_id);
   listener_.on_sample = std::move(on_sample);
+  listener_.on_sample_from = std::move(on_sample_from);
   listener_.claimed = check.claimed;
   listener_.participant = &p;
   listener_.guard = &guard_;
@@ -303,6 +321,17 @@ Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<voi
   reader_ = p.subscriber()->create_datareader(guarded_, reader_qos(topic, keep_all), &listener_);
   if (!reader_) throw std::runtime_error("cannot create a reader on " + topic);
 }
+
+template <class T, class P>
+Reader<T, P>::Reader(Participant& p, const std::string& topic,
+                     std::function<void(T&&, const Identity& writer)> on_sample, bool keep_all,
+                     Check<T> check)
+    : Reader(p, topic, {}, std::move(on_sample), keep_all, std::move(check)) {}
+
+template <class T, class P>
+Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
+                     bool keep_all, Check<T> check)
+    : Reader(p, topic, std::move(on_sample), {}, keep_all, std::move(check)) {}
 
 template <class T, class P>
 bool Reader<T, P>::Listener::authentic(const T& sample, const dds::SampleInfo& info) const {

@@ -24,8 +24,9 @@ namespace foos::recording {
 inline constexpr char kMagic[8] = {'F', 'O', 'O', 'S', 'R', 'E', 'C', '2'};
 // The protobuf format this one replaces (foos/recording/legacy.h converts it).
 inline constexpr char kLegacyMagic[8] = {'F', 'O', 'O', 'S', 'R', 'E', 'C', '1'};
-// Bumped only when a reader of the old version would misread the new file.
-inline constexpr uint16_t kFormatVersion = 1;
+// Bumped only when a reader of the old version would misread the new file. 2: every record
+// names its writer (docs/spec.md 6); version 1 files are read as before.
+inline constexpr uint16_t kFormatVersion = 2;
 // No sample comes near this (a table_state with 256 events is 10,708 bytes of CDR, as
 // getCdrSerializedSize() + 4 says for table id "table-1"); a larger length is
 // corruption, refused before allocating for it. A chunk is sealed once over its size (at most
@@ -98,6 +99,9 @@ struct Sample {
   std::string topic;
   std::string type;
   std::string cdr;  // as on the wire: see encode()
+  // Who wrote it under DDS Security: the identity its writer authenticated as (certificate CN
+  // and OU: foos/bus/identity.h); empty when unsecured, unknown or a version 1 file.
+  std::string writer, writer_role;
 };
 
 // Empty when the sample's type is none this build knows; throws std::runtime_error naming the
@@ -160,7 +164,9 @@ class RecordingWriter {
   // Buffers one sample of header.topics[topic] (its cdr as encode() makes it); flushes when the
   // interval has passed or the buffer is large. Throws std::runtime_error (with the path) when
   // the OS refuses a write, std::invalid_argument for a topic index not in the header.
-  void write(size_t topic, double receive_monotonic_s, double receive_unix_s, std::string_view cdr);
+  // `writer`, `writer_role`: Sample's (kept only in a version 2 file).
+  void write(size_t topic, double receive_monotonic_s, double receive_unix_s, std::string_view cdr,
+             std::string_view writer = {}, std::string_view writer_role = {});
   // The same by the sample's topic name, which must be in the header with the same type.
   void write(const Sample& sample);
   // For the writer's idle moments: without it the last samples before a quiet spell would sit
@@ -199,6 +205,8 @@ class RecordingWriter {
   std::string chunk_;  // the open chunk's records
   ChunkInfo open_;     // and what the index will say of it
   std::vector<bool> open_topics_;
+  std::vector<std::pair<std::string, std::string>> open_writers_;  // the open chunk's, by index
+  uint16_t version_ = kFormatVersion;  // the file's: an appended version 1 file stays one
   std::vector<ChunkInfo> index_;
   std::chrono::steady_clock::time_point last_flush_;
   uint64_t samples_ = 0;
@@ -281,8 +289,9 @@ class RecordingReader {
   std::string chunk_;         // the current chunk's body
   std::string inflated_;      // its records, when they are compressed
   std::string_view records_;  // its records, in chunk_ or inflated_
-  size_t cursor_ = 0;         // of the next record in records_
-  uint32_t left_ = 0;         // records left in records_
+  std::vector<std::pair<std::string, std::string>> writers_;  // its writers (version 2)
+  size_t cursor_ = 0;                                         // of the next record in records_
+  uint32_t left_ = 0;                                         // records left in records_
   uint64_t chunk_at_ = 0;
   End end_ = End::kNotYet;
   std::string problem_;
