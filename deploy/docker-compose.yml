@@ -19,6 +19,7 @@ x-foos: &foos
   working_dir: /foos
   environment:
     FASTDDS_DEFAULT_PROFILES_FILE: "${DDS_PROFILE:-/foos/deploy/dds/localhost.xml}"
+    FOOS_CLOCK: "${CLOCK:-lockstep}"  # real time turns on DEADLINE (docs/spec.md 4)
 
 services:
   sim:

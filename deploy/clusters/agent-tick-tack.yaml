@@ -23,6 +23,8 @@ cluster:
     DDS_PROFILE: "${FOOS_ROOT}/deploy/dds/localhost.xml"
   env:
     FASTDDS_DEFAULT_PROFILES_FILE: "${DDS_PROFILE}"
+    # Real time turns on DEADLINE on the state and command topics (docs/spec.md 4).
+    FOOS_CLOCK: "${CLOCK}"
   processes:
     # In lockstep it steps once the control and the agent have registered (the agent's resets
     # reach it) and the recorder and the agent read its table state.

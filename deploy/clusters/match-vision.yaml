@@ -22,6 +22,8 @@ cluster:
     DDS_PROFILE: "${FOOS_ROOT}/deploy/dds/localhost.xml"
   env:
     FASTDDS_DEFAULT_PROFILES_FILE: "${DDS_PROFILE}"
+    # Real time turns on DEADLINE on the state and command topics (docs/spec.md 4).
+    FOOS_CLOCK: "${CLOCK}"
   processes:
     # In lockstep the simulator steps only once the two controls and the referee have
     # registered and the recorder, the players and the referee read its table state, so the

@@ -17,6 +17,8 @@ cluster:
     DDS_PROFILE: "${FOOS_ROOT}/deploy/dds/localhost.xml"
   env:
     FASTDDS_DEFAULT_PROFILES_FILE: "${DDS_PROFILE}"
+    # Real time turns on DEADLINE on the state and command topics (docs/spec.md 4).
+    FOOS_CLOCK: "${CLOCK}"
   processes:
     # A crashed simulator is restarted (restart: on-failure) and resumes from its state file
     # (written after every goal and every second of table time) under a new epoch; a clean

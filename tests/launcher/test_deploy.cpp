@@ -63,7 +63,8 @@ TEST(Deploy, MatchClusterRunsEveryServiceWithTheRefereeAsMain) {
                           "/foos/build/bin/foos-opponent", "/foos/build/bin/foos-opponent",
                           "/foos/build/bin/foos-referee"}));
   for (const auto& p : c.processes) EXPECT_EQ(p.main, p.name == "referee") << p.name;
-  EXPECT_EQ(c.env, (EnvList{{"FASTDDS_DEFAULT_PROFILES_FILE", "/foos/deploy/dds/localhost.xml"}}));
+  EXPECT_EQ(c.env, (EnvList{{"FASTDDS_DEFAULT_PROFILES_FILE", "/foos/deploy/dds/localhost.xml"},
+                            {"FOOS_CLOCK", "lockstep"}}));
   EXPECT_TRUE(std::filesystem::exists(kRoot + "/deploy/dds/localhost.xml"));
 }
 

@@ -2,7 +2,7 @@
 add_executable(test_services test_sim_control_services.cpp test_dds_profiles.cpp test_convert.cpp
                              test_table_reset.cpp test_announcer.cpp test_gettid_cache.cpp
                              test_dds_domain.cpp test_validate.cpp test_wire_fuzz.cpp
-                             test_security.cpp)
+                             test_security.cpp test_deadline.cpp)
 target_link_libraries(test_services PRIVATE foos_service GTest::gtest_main)
 target_include_directories(test_services PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_services PRIVATE FOOS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"

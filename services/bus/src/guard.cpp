@@ -10,7 +10,7 @@ namespace {
 // One topic's counts in the process: the accepted and foreign counts are atomics (the path of
 // every good sample takes no lock), the drops under the ledger's mutex.
 struct Entry {
-  std::atomic<uint64_t> accepted{0}, foreign{0};
+  std::atomic<uint64_t> accepted{0}, foreign{0}, deadlines_missed{0};
   std::map<std::string, uint64_t> dropped;
 };
 
@@ -45,6 +45,7 @@ std::vector<GuardCounts> guard_counts() {
     c.topic = topic;
     c.accepted = e.accepted.load(std::memory_order_relaxed);
     c.foreign = e.foreign.load(std::memory_order_relaxed);
+    c.deadlines_missed = e.deadlines_missed.load(std::memory_order_relaxed);
     c.dropped = e.dropped;
     out.push_back(std::move(c));
   }
@@ -90,6 +91,24 @@ bool GuardFilter::evaluate(const SerializedPayload& payload, const FilterSampleI
 void GuardFilter::refuse(const char* kind, const std::string& detail) const {
   static_cast<Entry*>(entry_)->accepted.fetch_sub(1, std::memory_order_relaxed);
   count_drop(kind, detail);
+}
+
+void GuardFilter::deadline_missed(uint64_t n) const {
+  static_cast<Entry*>(entry_)->deadlines_missed.fetch_add(n, std::memory_order_relaxed);
+}
+
+void GuardFilter::incompatible(uint32_t policy_id) const {
+  Ledger& l = ledger();
+  std::lock_guard lock(l.mutex);
+  const std::string kind = "incompatible QoS " + std::to_string(policy_id);
+  if (l.logged.count({topic_, kind})) return;
+  l.logged[{topic_, kind}] = std::chrono::steady_clock::now();
+  std::cerr << program_invocation_short_name << ": a writer of " << topic_
+            << " does not match a reader here: its QoS (policy id " << policy_id
+            << (policy_id == 4 ? ", DEADLINE" : "")
+            << ") does not fit; with DEADLINE, every process of a table must have the same "
+               "FOOS_CLOCK (docs/spec.md 4)"
+            << std::endl;
 }
 
 void GuardFilter::count_drop(const char* kind, const std::string& detail) const {

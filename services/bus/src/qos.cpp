@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <climits>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace foos::bus {
@@ -24,6 +25,17 @@ int32_t process_ownership_strength() {
     return static_cast<int32_t>(std::clamp<int64_t>(now - k2026, 0, INT32_MAX));
   }();
   return strength;
+}
+
+bool deadline_topic(const std::string& topic) {
+  return topic == "foos/table_state" || topic == "foos/rod_feedback" ||
+         topic == "foos/home/rod_command" || topic == "foos/away/rod_command" ||
+         topic == "foos/home/motor_command" || topic == "foos/away/motor_command";
+}
+
+bool realtime_deadlines() {
+  const char* c = std::getenv("FOOS_CLOCK");
+  return c != nullptr && std::string(c) == "realtime";
 }
 
 namespace {
@@ -90,6 +102,9 @@ template <class Q>
 void apply(const std::string& topic, const TopicQos& t, Q& q, int keep_all_samples) {
   // Readers and writers of a topic must agree on the kind, or they never match.
   if (exclusive_topic(topic)) q.ownership().kind = dds::EXCLUSIVE_OWNERSHIP_QOS;
+  // Both offer and ask the same period (a writer must offer at most what a reader asks).
+  if (deadline_topic(topic) && realtime_deadlines())
+    q.deadline().period = eprosima::fastrtps::Duration_t(kDeadlinePeriodS);
   q.reliability().kind =
       t.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind =

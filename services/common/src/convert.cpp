@@ -242,6 +242,12 @@ msg::Diagnostics diagnostics(const std::string& table_id, const std::string& pro
       t.dropped().push_back(k);
     }
     d.guards().push_back(std::move(t));
+    if (g.deadlines_missed > 0 && d.deadlines_missed().size() < 16) {
+      msg::DropKind k;
+      k.kind(g.topic);
+      k.count(g.deadlines_missed);
+      d.deadlines_missed().push_back(k);
+    }
   }
   for (const auto& [kind, count] : drops.by_kind()) {
     if (d.drop_kinds().size() >= 32) break;

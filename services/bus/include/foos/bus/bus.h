@@ -3,6 +3,7 @@
 // with it; no library outside services/ sees DDS.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -208,6 +209,15 @@ class Reader {
     void on_subscription_matched(dds::DataReader*,
                                  const dds::SubscriptionMatchedStatus& s) override {
       matched->store(s.current_count);
+    }
+    // Real time only (qos.h): counted per topic, published in foos/diagnostics.
+    void on_requested_deadline_missed(dds::DataReader*,
+                                      const dds::RequestedDeadlineMissedStatus& s) override {
+      guard->deadline_missed(s.total_count_change);
+    }
+    void on_requested_incompatible_qos(dds::DataReader*,
+                                       const dds::RequestedIncompatibleQosStatus& s) override {
+      guard->incompatible(s.last_policy_id);
     }
   };
   Participant& participant_;

@@ -82,6 +82,7 @@ struct GuardCounts {
   std::string topic;
   uint64_t accepted = 0, foreign = 0;
   std::map<std::string, uint64_t> dropped;  // by reason kind
+  uint64_t deadlines_missed = 0;            // real time only (qos.h)
   uint64_t dropped_total() const;
 };
 std::vector<GuardCounts> guard_counts();
@@ -99,6 +100,11 @@ class GuardFilter : public dds::IContentFilter {
   // A sample this filter accepted, refused after all by what only the reader knows (its
   // writer): counted and logged as the filter's own drops are.
   void refuse(const char* kind, const std::string& detail) const;
+  // The reader's DEADLINE passed `n` more times without a sample (qos.h); a writer's QoS did
+  // not fit the reader's (logged once per topic and policy: with FOOS_CLOCK differing between
+  // processes, a deadline the writer does not offer).
+  void deadline_missed(uint64_t n) const;
+  void incompatible(uint32_t policy_id) const;
 
  protected:
   virtual Verdict judge(const SerializedPayload& payload) const = 0;

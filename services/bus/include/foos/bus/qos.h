@@ -17,6 +17,17 @@ bool exclusive_topic(const std::string& topic);
 // stays alive to DDS until its lease runs out, 3-7 s).
 int32_t process_ownership_strength();
 
+// DEADLINE, in real time only: a table's state (table_state, rod_feedback) and its commands
+// (rod_command, motor_command) come at 50-100 Hz, so a reader that gets none of its table for
+// kDeadlinePeriodS counts a missed deadline (Diagnostics.deadlines_missed). Lockstep has no
+// rate (a table waits for its slowest agent, or is paused), so there it is off. Real time is
+// FOOS_CLOCK=realtime in the process's environment (the cluster files set it from ${CLOCK}),
+// which every process of a table must share: a reader asking a deadline does not match a
+// writer offering none (the reader logs the mismatch).
+inline constexpr double kDeadlinePeriodS = 0.1;
+bool deadline_topic(const std::string& topic);
+bool realtime_deadlines();  // FOOS_CLOCK=realtime now (read as each writer or reader is made)
+
 // `ownership_strength`: for an exclusive topic; none = process_ownership_strength().
 eprosima::fastdds::dds::DataWriterQos writer_qos(const std::string& topic,
                                                  std::optional<int32_t> ownership_strength = {});
