@@ -106,8 +106,15 @@ class Agent {
     auto last_diag = std::chrono::steady_clock::now();
     service::Announcer announcer;
     bool ready = false;  // enough readers of its commands (--wait-command-readers)
+    const auto start = std::chrono::steady_clock::now();
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
       const auto now = std::chrono::steady_clock::now();
+      if (std::string stalled;
+          service::command_readers_stalled(participant_.secured(), ready, command_writer_.matched(),
+                                           o_.wait_command_readers, start, stalled)) {
+        service::log(name_, stalled);
+        return 1;
+      }
       if (service::registration_due(command_writer_.matched(), o_.wait_command_readers,
                                     control_writer_.matched(), announcer, ready))
         control_writer_.write(registration());

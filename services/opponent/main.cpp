@@ -77,7 +77,14 @@ class Opponent {
     // decided on the latest one after ball_wait_s.
     service::Announcer announcer;  // also at once when a sim_control reader matches
     bool ready = false;            // enough readers of its commands (--wait-command-readers)
+    const auto start = std::chrono::steady_clock::now();
     while (!bus::Shutdown::wait_for(std::chrono::milliseconds(5))) {
+      if (std::string stalled;
+          service::command_readers_stalled(participant_.secured(), ready, command_writer_.matched(),
+                                           o_.wait_command_readers, start, stalled)) {
+        service::log(name_, stalled);
+        return 1;
+      }
       if (service::registration_due(command_writer_.matched(), o_.wait_command_readers,
                                     control_writer_.matched(), announcer, ready))
         announce();

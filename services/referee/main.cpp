@@ -108,8 +108,22 @@ class RefereeService {
                             std::to_string(referee_.rules().time_limit_s) + " s");
     // A restarted referee the simulator never registered was seen to stall a lockstep match.
     service::Announcer announcer;
+    const auto start = std::chrono::steady_clock::now();
+    bool heard_table = false;
     std::unique_lock lock(mutex_);
     while (!ended_ && !bus::Shutdown::requested()) {
+      heard_table |= state_reader_.matched() > 0;
+      // Secured, a referee that hears no table for 10 s gives up (exit 1: the launcher starts
+      // it again with a new participant): Fast DDS 2.9.1 now and then never completes the
+      // discovery between two authenticated participants (docs/threat-model.md).
+      if (participant_.secured() && !heard_table &&
+          std::chrono::steady_clock::now() - start > std::chrono::seconds(10)) {
+        service::log(kName,
+                     "no table_state writer matched in 10 s: exiting, to be started again with "
+                     "a new participant (DDS Security's discovery between two participants "
+                     "stalls now and then with Fast DDS 2.9.1: docs/threat-model.md)");
+        return 1;
+      }
       if (announcer.due(control_writer_.matched())) register_with_sim();
       ended_cv_.wait_for(lock, std::chrono::milliseconds(200));
       heartbeat_.beat(last_time_s_, drops_);

@@ -33,6 +33,20 @@ bool registration_due(int matched_command_readers, int readers, int matched_sim_
   return due || !was;
 }
 
+bool command_readers_stalled(bool secured, bool ready, int matched, int wanted,
+                             std::chrono::steady_clock::time_point start, std::string& what) {
+  if (!secured || ready || wanted <= 0) return false;
+  const double waited_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (waited_s < kCommandReadersTimeoutS) return false;
+  what = "its rod commands matched " + std::to_string(matched) + " of " + std::to_string(wanted) +
+         " readers in " + std::to_string(static_cast<int>(kCommandReadersTimeoutS)) +
+         " s: exiting, to be started again with a new participant (DDS Security's discovery "
+         "between two participants stalls now and then with Fast DDS 2.9.1: "
+         "docs/threat-model.md)";
+  return true;
+}
+
 PlayerInput::PlayerInput(bus::Participant& participant, const CommonOptions& common,
                          const std::string& ball, double ball_wait_s, std::mutex& mutex,
                          Decide decide)

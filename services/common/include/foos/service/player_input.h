@@ -36,6 +36,16 @@ void add_wait_command_readers_option(CLI::App& app, int& readers);
 bool registration_due(int matched_command_readers, int readers, int matched_sim_control_readers,
                       Announcer& announcer, bool& ready);
 
+// A secured player still short of its --wait-command-readers readers this long after its start
+// gives up (exit 1, so that the launcher starts it again with a new participant): with DDS
+// Security, Fast DDS 2.9.1 now and then never completes the discovery between two authenticated
+// participants (in 2 of 10 secured match starts here a player's rod commands never reached
+// its control, and a new writer of the same participant did not either). `what` goes to the
+// log. True: give up now.
+inline constexpr double kCommandReadersTimeoutS = 10.0;
+bool command_readers_stalled(bool secured, bool ready, int matched, int wanted,
+                             std::chrono::steady_clock::time_point start, std::string& what);
+
 class PlayerInput {
  public:
   using Clock = std::chrono::steady_clock;
