@@ -188,20 +188,7 @@ class Reader {
     const Participant* participant = nullptr;
     const GuardFilter* guard = nullptr;
     std::atomic<int>* matched;
-    void on_data_available(dds::DataReader* reader) override {
-      T sample;
-      dds::SampleInfo info;
-      while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data || !authentic(sample, info)) continue;
-        if (on_sample_from)
-          on_sample_from(std::move(sample),
-                         participant->secured()
-                             ? participant->identity_of(info.sample_identity.writer_guid())
-                             : Identity{});
-        else
-          on_sample(std::move(sample));
-      }
-    }
+    void on_data_available(dds::DataReader* reader) override;  // after Participant, below
     // Under DDS Security, a sample that names its agent or process is taken only from a writer
     // that authenticated as it (the writer's GUID is not in the content filter's sample info
     // in Fast DDS 2.9, so this check is here, after the guard).
@@ -342,6 +329,22 @@ template <class T, class P>
 Reader<T, P>::Reader(Participant& p, const std::string& topic, std::function<void(T&&)> on_sample,
                      bool keep_all, Check<T> check)
     : Reader(p, topic, std::move(on_sample), {}, keep_all, std::move(check)) {}
+
+template <class T, class P>
+void Reader<T, P>::Listener::on_data_available(dds::DataReader* reader) {
+  T sample;
+  dds::SampleInfo info;
+  while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data || !authentic(sample, info)) continue;
+    if (on_sample_from)
+      on_sample_from(std::move(sample),
+                     participant->secured()
+                         ? participant->identity_of(info.sample_identity.writer_guid())
+                         : Identity{});
+    else
+      on_sample(std::move(sample));
+  }
+}
 
 template <class T, class P>
 bool Reader<T, P>::Listener::authentic(const T& sample, const dds::SampleInfo& info) const {
