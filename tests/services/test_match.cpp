@@ -282,8 +282,10 @@ TEST_F(Match, EightTablesInOneDomainPlayAtOnceWithoutCrossTalk) {
   constexpr int kTables = 8;
   std::vector<std::unique_ptr<ChildProcess>> clusters;
   for (int i = 0; i < kTables; ++i) {
+    // 12 s of table time each (no early end at a first goal: a table that scored at once ended
+    // before the last one's players had registered, and the test of their overlap failed).
     std::vector<std::string> argv =
-        up({"FIRST_TO=1", "TIME_LIMIT_S=12", "SEED=" + std::to_string(i)});
+        up({"FIRST_TO=0", "TIME_LIMIT_S=12", "SEED=" + std::to_string(i)});
     for (std::string& a : argv)
       if (a == "TABLE_ID=t") a = "TABLE_ID=table-" + std::to_string(i);
     clusters.push_back(
